@@ -1,0 +1,27 @@
+# handrim: from a wheelchair athlete's raw measurements to a predictive simulation of the
+# first push. Stages (each a rule group in workflow/rules/ with its own PDF report):
+#   torque     Biodex exports -> maximal data sets -> fitted torque generators
+#   bsip       3D equivalent model -> two-step identification of 2D body-segment parameters
+#   invdyn     inverse-dynamics validation of the 2D model against a reference 3D push
+#   predictive direct-collocation optimal control of the first push (scenarios A, B, seats)
+#   sweep      seat-position map (continuation over a grid of seat offsets)
+
+from snakemake.utils import min_version, validate
+
+min_version("9.0")
+
+
+configfile: "workflow/config.yaml"
+
+
+validate(config, "workflow/schemas/config.schema.yaml")
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/torque.smk"
+
+
+rule all:
+    default_target: True
+    input:
+        ALL_TARGETS,

@@ -1,0 +1,5 @@
+import sys
+
+from handrim.cli import main
+
+sys.exit(main())

@@ -1,0 +1,65 @@
+"""Workflow configuration: one YAML file validated against one JSON Schema (2020-12).
+
+The Snakefile validates ``workflow/config.yaml`` with ``snakemake.utils.validate`` at start; the
+CLI (``handrim ... --config FILE``) loads the same file through :func:`load_config`, which applies
+the same schema and fills the same defaults, so a rule and a hand-run command see identical
+settings. The schema lives beside the config in ``workflow/schemas/config.schema.yaml``.
+"""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+from typing import Any
+
+import jsonschema
+import yaml
+
+from handrim.errors import ConfigError
+
+DEFAULT_SCHEMA_RELPATH = Path("schemas") / "config.schema.yaml"
+
+
+def _extend_with_default(validator_class):
+    """A validator that also writes each property's ``default`` into the instance."""
+    validate_properties = validator_class.VALIDATORS["properties"]
+
+    def set_defaults(validator, properties, instance, schema):
+        if isinstance(instance, dict):
+            for name, subschema in properties.items():
+                if "default" in subschema and name not in instance:
+                    instance[name] = copy.deepcopy(subschema["default"])
+        yield from validate_properties(validator, properties, instance, schema)
+
+    return jsonschema.validators.extend(validator_class, {"properties": set_defaults})
+
+
+_DefaultFillingValidator = _extend_with_default(jsonschema.Draft202012Validator)
+
+
+def validate_config(config: dict[str, Any], schema: dict[str, Any]) -> dict[str, Any]:
+    """Validate ``config`` in place (defaults filled) and return it; raise :class:`ConfigError`."""
+    errors = sorted(_DefaultFillingValidator(schema).iter_errors(config), key=lambda e: list(e.path))
+    if errors:
+        lines = [f"  {'/'.join(map(str, e.path)) or '<root>'}: {e.message}" for e in errors[:10]]
+        raise ConfigError("invalid configuration:\n" + "\n".join(lines))
+    return config
+
+
+def load_config(path: str | Path, schema_path: str | Path | None = None) -> dict[str, Any]:
+    """Read a workflow config YAML, validate it and fill defaults.
+
+    ``schema_path`` defaults to ``schemas/config.schema.yaml`` next to the config file, which is
+    where the workflow keeps it.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"{path}: config file not found")
+    schema_path = Path(schema_path) if schema_path else path.parent / DEFAULT_SCHEMA_RELPATH
+    if not schema_path.is_file():
+        raise ConfigError(f"{schema_path}: config schema not found (pass --schema)")
+    with open(path, encoding="utf-8") as handle:
+        config = yaml.safe_load(handle) or {}
+    with open(schema_path, encoding="utf-8") as handle:
+        schema = yaml.safe_load(handle)
+    return validate_config(config, schema)

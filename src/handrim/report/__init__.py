@@ -1,0 +1,1 @@
+"""Shared helpers for the PDF reports: provenance page, footers, tables."""

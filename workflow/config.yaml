@@ -1,0 +1,13 @@
+# handrim workflow configuration. Every key is described (with its default) in
+# workflow/schemas/config.schema.yaml; keys left out take the schema default.
+
+# Subjects to process: one folder each under raw_data/ (see raw_data/README.md).
+subjects:
+  - wcB003
+
+raw_data_dir: raw_data
+results_dir: results
+
+torque:
+  isokinetic_window_fraction: 0.70
+  isometric_plateau_fraction: 0.90

@@ -1,0 +1,33 @@
+# Helpers shared by every rule file: paths from the config, and the list of package source
+# files each rule depends on (Snakemake's code-change trigger sees only a rule's own script,
+# not the modules it imports, so the modules are declared as inputs).
+
+from pathlib import Path
+
+RAW = config["raw_data_dir"]
+RES = config["results_dir"]
+SUBJECTS = list(config["subjects"])
+SRC = Path(workflow.basedir) / "src" / "handrim"
+
+# Final outputs of every stage; each rule file appends its own, `rule all` builds them all.
+ALL_TARGETS = []
+
+# Modules every stage uses (errors, atomic writers, config, report helpers).
+_CORE = ["__init__.py", "errors.py", "config.py", "io", "report"]
+
+
+def src(*parts):
+    """Python files of the handrim package under the given sub-packages/modules, plus the core."""
+    files = []
+    for part in (*_CORE, *parts):
+        path = SRC / part
+        files.extend(sorted(path.rglob("*.py")) if path.is_dir() else [path])
+    return [str(f) for f in files]
+
+
+def subject_raw(subject, *parts):
+    return str(Path(RAW, subject, *parts))
+
+
+def subject_results(subject, *parts):
+    return str(Path(RES, subject, *parts))
