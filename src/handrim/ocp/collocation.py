@@ -1,0 +1,401 @@
+"""Legendre–Gauss–Radau direct collocation of an :class:`~handrim.ocp.problem.OCP` (CasADi + IPOPT).
+
+Transcription (per mesh interval ``k`` of length ``h_k = tf · f_k``, degree ``d``):
+
+* state nodes: ``x(0)`` and the states at the ``d`` Radau points ``τ_1 < … < τ_d = 1`` of every
+  interval; the last point of interval ``k`` is the first node of interval ``k + 1`` (shared
+  variable, no continuity constraint needed);
+* controls and algebraic variables at the collocation points only;
+* collocation equations ``Σ_r C_rj X_kr − h_k f(X_kj, U_kj, Z_kj, p) = 0``, algebraic equations
+  and path constraints at every collocation point; the cost integral by the Radau quadrature
+  weights. The control inside an interval is the degree ``d − 1`` polynomial through its
+  collocation values — the verifier re-integrates exactly that control.
+
+The NLP is a pure SX graph, so IPOPT gets an exact sparse Hessian of the Lagrangian. Decision
+variables are ``value / scale`` (O(1) numbers), constraints are divided by their scales. The OCP
+parameters ``p`` are NLP parameters: one built transcription serves any number of solves, and a
+solve can be warm-started from a previous one on the same mesh (primal and dual values, IPOPT's
+``warm_start_init_point``) — the basis of the seat sweeps.
+
+Failures are values: :meth:`Collocation.solve` never raises on a solver failure; it returns an
+:class:`OCPSolution` whose ``status``/``reason`` say what happened.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from handrim.ocp.mesh import Mesh
+from handrim.ocp.problem import OCP
+
+#: IPOPT return statuses counted as a solved problem.
+SUCCESS_STATUSES = {"Solve_Succeeded", "Solved_To_Acceptable_Level"}
+
+_REASONS = {
+    "Solve_Succeeded": "optimal solution found",
+    "Solved_To_Acceptable_Level": "solved to IPOPT's acceptable (looser) tolerance",
+    "Infeasible_Problem_Detected": "IPOPT detected a locally infeasible problem",
+    "Search_Direction_Becomes_Too_Small": "search direction too small (stalled)",
+    "Diverging_Iterates": "iterates diverging",
+    "Maximum_Iterations_Exceeded": "maximum number of iterations exceeded",
+    "Maximum_CpuTime_Exceeded": "time limit exceeded",
+    "Restoration_Failed": "feasibility restoration failed (likely infeasible)",
+    "Error_In_Step_Computation": "error in step computation",
+    "Invalid_Number_Detected": "NaN or Inf in a function evaluation",
+    "Not_Enough_Degrees_Of_Freedom": "too few degrees of freedom",
+    "Invalid_Problem_Definition": "invalid problem definition",
+}
+
+
+@dataclass
+class SolverOptions:
+    """IPOPT settings (exact Hessian, MUMPS). ``warm_*`` apply to warm-started re-solves."""
+
+    tol: float = 1e-8
+    constr_viol_tol: float = 1e-10
+    acceptable_tol: float = 1e-6
+    max_iter: int = 1000
+    mu_strategy: str = "adaptive"
+    linear_solver: str = "mumps"
+    nlp_scaling_method: str = "gradient-based"
+    warm_mu_init: float = 1e-5
+    warm_bound_push: float = 1e-9
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    @classmethod
+    def from_dict(cls, d: dict | None) -> "SolverOptions":
+        d = dict(d or {})
+        known = {k: d.pop(k) for k in list(d) if k in cls.__dataclass_fields__}
+        opts = cls(**known)
+        opts.extra.update(d)
+        return opts
+
+    def ipopt(self, warm: bool) -> dict[str, Any]:
+        o = {
+            "print_level": 0, "sb": "yes", "tol": self.tol, "constr_viol_tol": self.constr_viol_tol,
+            "acceptable_tol": self.acceptable_tol, "max_iter": int(self.max_iter),
+            "mu_strategy": self.mu_strategy, "linear_solver": self.linear_solver,
+            "hessian_approximation": "exact", "nlp_scaling_method": self.nlp_scaling_method,
+        }
+        if warm:
+            o.update({
+                "warm_start_init_point": "yes", "mu_init": self.warm_mu_init,
+                "warm_start_bound_push": self.warm_bound_push, "warm_start_bound_frac": self.warm_bound_push,
+                "warm_start_slack_bound_push": self.warm_bound_push,
+                "warm_start_slack_bound_frac": self.warm_bound_push,
+                "warm_start_mult_bound_push": self.warm_bound_push,
+            })
+        o.update(self.extra)
+        return o
+
+
+@dataclass
+class Guess:
+    """An initial guess sampled at normalised times ``s`` in [0, 1] (linearly interpolated)."""
+
+    s: np.ndarray
+    X: np.ndarray          # nx × len(s)
+    U: np.ndarray | None   # nu × len(s)
+    Z: np.ndarray | None   # nz × len(s)
+    tf: float
+
+
+def _lagrange_weights(nodes: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """Matrix ``W[i, j] = ℓ_j(s_i)`` of the Lagrange basis through ``nodes``."""
+    s = np.atleast_1d(np.asarray(s, dtype=float))
+    W = np.ones((s.size, nodes.size))
+    for j, nj in enumerate(nodes):
+        for m, nm in enumerate(nodes):
+            if m != j:
+                W[:, j] *= (s - nm) / (nj - nm)
+    return W
+
+
+@dataclass
+class OCPSolution:
+    """A solved (or failed) transcription: values in physical units, solver stats, warm-start data.
+
+    ``t`` holds every state node (``0`` then each interval's collocation points), ``X`` the states
+    there; ``U`` and ``Z`` live at the collocation points ``t[1:]``.
+    """
+
+    status: str
+    success: bool
+    reason: str
+    iterations: int
+    objective: float
+    solve_time: float
+    mesh: Mesh
+    tf: float
+    p: np.ndarray
+    t: np.ndarray
+    X: np.ndarray
+    U: np.ndarray
+    Z: np.ndarray
+    w: np.ndarray
+    lam_x: np.ndarray
+    lam_g: np.ndarray
+    state_names: list[str]
+    control_names: list[str]
+    algebraic_names: list[str]
+    warm_started: bool = False
+
+    # -- structure ----------------------------------------------------------------------------
+    @property
+    def d(self) -> int:
+        return self.mesh.degree
+
+    @property
+    def mesh_times(self) -> np.ndarray:
+        return self.mesh.breakpoints * self.tf
+
+    def interval_nodes(self, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """States at ``[start, τ_1 … τ_d]`` of interval ``k``, controls and algebraics at ``τ_j``."""
+        d = self.d
+        xs = self.X[:, k * d: k * d + d + 1]
+        return xs, self.U[:, k * d:(k + 1) * d], self.Z[:, k * d:(k + 1) * d], self.t[k * d: k * d + d + 1]
+
+    def _locate(self, t):
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        b = self.mesh.breakpoints
+        s = np.clip(t / self.tf, 0.0, 1.0)
+        k = np.clip(np.searchsorted(b, s, side="right") - 1, 0, self.mesh.n_intervals - 1)
+        f = np.asarray(self.mesh.fractions)
+        return k, (s - b[k]) / f[k]
+
+    def _interp(self, t, which: str) -> np.ndarray:
+        k_all, tau_loc = self._locate(t)
+        tau = self.mesh.tau
+        nodes = np.concatenate([[0.0], tau]) if which == "X" else tau
+        data = getattr(self, which)
+        n = data.shape[0]
+        out = np.zeros((n, k_all.size))
+        d = self.d
+        for k in np.unique(k_all):
+            sel = k_all == k
+            W = _lagrange_weights(nodes, tau_loc[sel])
+            block = data[:, k * d: k * d + d + 1] if which == "X" else data[:, k * d:(k + 1) * d]
+            out[:, sel] = block @ W.T
+        return out
+
+    def x_at(self, t) -> np.ndarray:
+        """States at times ``t`` from the collocation polynomials."""
+        return self._interp(t, "X")
+
+    def u_at(self, t) -> np.ndarray:
+        """Controls at times ``t`` from the degree ``d − 1`` polynomial of each interval."""
+        return self._interp(t, "U")
+
+    def z_at(self, t) -> np.ndarray:
+        return self._interp(t, "Z")
+
+    def named(self, name: str) -> np.ndarray:
+        """The node values of a named state (``t``), control or algebraic variable (``t[1:]``)."""
+        for names, data in ((self.state_names, self.X), (self.control_names, self.U),
+                            (self.algebraic_names, self.Z)):
+            if name in names:
+                return data[names.index(name)]
+        raise KeyError(name)
+
+
+class Collocation:
+    """An LGR transcription of ``ocp`` on ``mesh``; build once, :meth:`solve` many times."""
+
+    def __init__(self, ocp: OCP, mesh: Mesh, options: SolverOptions | dict | None = None):
+        t_start = time.perf_counter()
+        self.ocp = ocp
+        self.mesh = mesh
+        self.options = options if isinstance(options, SolverOptions) else SolverOptions.from_dict(options)
+        fun = ocp.functions()
+        nx, nu, nz, npar = ocp.nx, ocp.nu, ocp.nz, ocp.np
+        d, N = mesh.degree, mesh.n_intervals
+        self.tau = mesh.tau
+        C, D, B = ca.collocation_coeff(list(self.tau))
+        C, B = np.array(C), np.array(B).reshape(-1)
+        xs, us, zs = ocp.x_scale, ocp.u_scale, ocp.z_scale
+        free_tf = ocp.free_final_time
+
+        X0 = ca.SX.sym("X0", nx)
+        XC = ca.SX.sym("XC", nx, N * d)
+        UC = ca.SX.sym("UC", nu, N * d)
+        ZC = ca.SX.sym("ZC", nz, N * d)
+        TF = ca.SX.sym("TF") if free_tf else None
+        P = ca.SX.sym("P", npar)
+        tf = TF * ocp.tf_scale if free_tf else ca.SX(ocp.tf_bounds[0])
+
+        X0r = X0 * xs
+        XR = ca.diag(xs) @ XC if nx else XC
+        UR = ca.diag(us) @ UC if nu else UC
+        ZR = ca.diag(zs) @ ZC if nz else ZC
+        dyn = fun["dynamics"].map(N * d)
+        XDOT, ALG, PATH, L = dyn(XR, UR, ZR, ca.repmat(P, 1, N * d))
+        frac = np.asarray(mesh.fractions)
+        XS = ca.horzcat(X0r, XR)
+        defects = []
+        for k in range(N):
+            Zk = XS[:, k * d: k * d + d + 1]
+            defects.append((Zk @ C - tf * frac[k] * XDOT[:, k * d:(k + 1) * d]) / ca.repmat(xs, 1, d))
+        DEF = ca.horzcat(*defects)
+        g_blocks = [DEF]
+        if ALG.numel():
+            g_blocks.append(ALG / ca.repmat(ocp.alg_scale, 1, N * d))
+        plb, pub, pscale = ocp.path_bounds()
+        if PATH.numel():
+            g_blocks.append(PATH / ca.repmat(pscale, 1, N * d))
+        G_points = ca.vec(ca.vertcat(*g_blocks))
+        bnd, E = fun["boundary"](X0r, XR[:, -1], tf, P)
+        blb, bub, bscale = ocp.boundary_bounds()
+        g = ca.vertcat(G_points, bnd / bscale) if bnd.numel() else G_points
+        weights = np.concatenate([frac[k] * B for k in range(N)])
+        J = (tf * ca.dot(L.T, weights) + E) / ocp.objective_scale
+
+        w = ca.vertcat(X0, ca.vec(ca.vertcat(XC, UC, ZC)), *( [TF] if free_tf else []))
+        self.n_variables = int(w.numel())
+        self.n_constraints = int(g.numel())
+
+        # bounds of the scaled variables
+        xlb, xub = ocp.x_bounds.lb / xs, ocp.x_bounds.ub / xs
+        x0lb = np.maximum(ocp.x_bounds.lb, ocp.x0_bounds.lb) / xs
+        x0ub = np.minimum(ocp.x_bounds.ub, ocp.x0_bounds.ub) / xs
+        xflb = np.maximum(ocp.x_bounds.lb, ocp.xf_bounds.lb) / xs
+        xfub = np.minimum(ocp.x_bounds.ub, ocp.xf_bounds.ub) / xs
+        ulb, uub = ocp.u_bounds.lb / us, ocp.u_bounds.ub / us
+        zlb, zub = ocp.z_bounds.lb / zs, ocp.z_bounds.ub / zs
+        LB = np.tile(np.concatenate([xlb, ulb, zlb]), (N * d, 1))
+        UB = np.tile(np.concatenate([xub, uub, zub]), (N * d, 1))
+        LB[-1, :nx], UB[-1, :nx] = xflb, xfub
+        lbw = [x0lb, LB.reshape(-1)]
+        ubw = [x0ub, UB.reshape(-1)]
+        if free_tf:
+            lbw.append([ocp.tf_bounds[0] / ocp.tf_scale])
+            ubw.append([ocp.tf_bounds[1] / ocp.tf_scale])
+        self.lbw = np.concatenate(lbw)
+        self.ubw = np.concatenate(ubw)
+        if np.any(self.lbw > self.ubw):
+            bad = np.where(self.lbw > self.ubw)[0][:5]
+            raise ValueError(f"inconsistent variable bounds at NLP indices {bad.tolist()}")
+        na = int(ALG.numel() // (N * d)) if N * d else 0
+        pt_lb = np.concatenate([np.zeros(nx), np.zeros(na), plb / pscale if plb.size else np.zeros(0)])
+        pt_ub = np.concatenate([np.zeros(nx), np.zeros(na), pub / pscale if pub.size else np.zeros(0)])
+        self.lbg = np.concatenate([np.tile(pt_lb, N * d), blb / bscale if blb.size else np.zeros(0)])
+        self.ubg = np.concatenate([np.tile(pt_ub, N * d), bub / bscale if bub.size else np.zeros(0)])
+
+        self._nlp = {"x": w, "p": P, "f": J, "g": g}
+        self._solvers: dict[bool, ca.Function] = {}
+        self._solver(warm=False)
+        self.build_time = time.perf_counter() - t_start
+
+    # -- solvers ---------------------------------------------------------------------------
+    def _solver(self, warm: bool) -> ca.Function:
+        if warm not in self._solvers:
+            opts = {"ipopt": self.options.ipopt(warm), "print_time": False, "error_on_fail": False}
+            self._solvers[warm] = ca.nlpsol("ocp_warm" if warm else "ocp", "ipopt", self._nlp, opts)
+        return self._solvers[warm]
+
+    def prepare_warm(self) -> None:
+        """Build the warm-start solver now (so its construction is not timed as a solve)."""
+        self._solver(warm=True)
+
+    # -- packing -----------------------------------------------------------------------------
+    def _pack(self, X: np.ndarray, U: np.ndarray, Z: np.ndarray, tf: float) -> np.ndarray:
+        ocp, N, d = self.ocp, self.mesh.n_intervals, self.mesh.degree
+        X = np.asarray(X, float).reshape(ocp.nx, N * d + 1)
+        U = np.asarray(U, float).reshape(ocp.nu, N * d)
+        Z = np.asarray(Z, float).reshape(ocp.nz, N * d)
+        pts = np.vstack([X[:, 1:] / ocp.x_scale[:, None], U / ocp.u_scale[:, None], Z / ocp.z_scale[:, None]])
+        w = [X[:, 0] / ocp.x_scale, pts.T.reshape(-1)]
+        if ocp.free_final_time:
+            w.append([tf / ocp.tf_scale])
+        return np.concatenate(w)
+
+    def _unpack(self, w: np.ndarray):
+        ocp, N, d = self.ocp, self.mesh.n_intervals, self.mesh.degree
+        nx, nu, nz = ocp.nx, ocp.nu, ocp.nz
+        x0 = w[:nx] * ocp.x_scale
+        pts = w[nx: nx + (nx + nu + nz) * N * d].reshape(N * d, nx + nu + nz).T
+        X = np.hstack([x0[:, None], pts[:nx] * ocp.x_scale[:, None]])
+        U = pts[nx:nx + nu] * ocp.u_scale[:, None]
+        Z = pts[nx + nu:] * ocp.z_scale[:, None]
+        tf = float(w[-1] * ocp.tf_scale) if ocp.free_final_time else float(ocp.tf_bounds[0])
+        return X, U, Z, tf
+
+    def node_times(self, tf: float) -> np.ndarray:
+        return self.mesh.node_positions() * tf
+
+    def guess_from(self, guess) -> np.ndarray:
+        """Scaled initial point from ``None``, a :class:`Guess` or any :class:`OCPSolution`."""
+        ocp, N, d = self.ocp, self.mesh.n_intervals, self.mesh.degree
+        s_nodes = self.mesh.node_positions()
+        if guess is None:
+            tf = 0.5 * (ocp.tf_bounds[0] + ocp.tf_bounds[1])
+            X = np.zeros((ocp.nx, N * d + 1))
+            U = np.zeros((ocp.nu, N * d))
+            Z = np.zeros((ocp.nz, N * d))
+        elif isinstance(guess, OCPSolution):
+            tf = guess.tf
+            t = s_nodes * tf
+            X = guess.x_at(t)
+            # controls/algebraics: evaluate inside the interval that owns each collocation point
+            U = guess.u_at(t[1:] - 1e-12 * tf) if ocp.nu else np.zeros((0, N * d))
+            Z = guess.z_at(t[1:] - 1e-12 * tf) if ocp.nz else np.zeros((0, N * d))
+        elif isinstance(guess, Guess):
+            tf = float(guess.tf)
+            def lin(A, n):
+                if A is None:
+                    return np.zeros((n, s_nodes.size))
+                A = np.atleast_2d(np.asarray(A, float))
+                return np.vstack([np.interp(s_nodes, guess.s, row) for row in A]) if n else np.zeros((0, s_nodes.size))
+            X = lin(guess.X, ocp.nx)
+            U = lin(guess.U, ocp.nu)[:, 1:]
+            Z = lin(guess.Z, ocp.nz)[:, 1:]
+        else:
+            raise TypeError(f"unsupported guess type {type(guess).__name__}")
+        tf = float(np.clip(tf, *ocp.tf_bounds))
+        w = self._pack(X, U, Z, tf)
+        return np.clip(w, self.lbw, self.ubw)
+
+    # -- solve -------------------------------------------------------------------------------
+    def solve(self, p=None, guess=None, warm: OCPSolution | None = None) -> OCPSolution:
+        """Solve for parameters ``p``. ``warm`` (a solution on the same mesh) warm-starts primal
+        and dual values; otherwise ``guess`` initialises the primal values only."""
+        ocp = self.ocp
+        p = np.zeros(ocp.np) if p is None else np.asarray(p, float).reshape(-1)
+        use_warm = warm is not None and warm.w.size == self.n_variables and warm.mesh == self.mesh
+        args = {"lbx": self.lbw, "ubx": self.ubw, "lbg": self.lbg, "ubg": self.ubg, "p": p}
+        if use_warm:
+            args.update(x0=np.clip(warm.w, self.lbw, self.ubw), lam_x0=warm.lam_x, lam_g0=warm.lam_g)
+        else:
+            args["x0"] = self.guess_from(warm if warm is not None else guess)
+        solver = self._solver(warm=use_warm)
+        t0 = time.perf_counter()
+        try:
+            res = solver(**args)
+            stats = solver.stats()
+            status = str(stats.get("return_status", "unknown"))
+            iterations = int(stats.get("iter_count", -1))
+            w = np.array(res["x"]).reshape(-1)
+            lam_x = np.array(res["lam_x"]).reshape(-1)
+            lam_g = np.array(res["lam_g"]).reshape(-1)
+            objective = float(res["f"]) * ocp.objective_scale
+            reason = _REASONS.get(status, status)
+        except RuntimeError as exc:  # evaluation errors inside IPOPT
+            status, iterations, reason = "Error", -1, f"solver error: {exc}"
+            w, lam_x, lam_g, objective = args["x0"], np.zeros(self.n_variables), np.zeros(self.n_constraints), np.nan
+        elapsed = time.perf_counter() - t0
+        success = status in SUCCESS_STATUSES and np.all(np.isfinite(w))
+        X, U, Z, tf = self._unpack(w)
+        return OCPSolution(status=status, success=bool(success), reason=reason, iterations=iterations,
+                           objective=objective, solve_time=elapsed, mesh=self.mesh, tf=tf, p=p.copy(),
+                           t=self.node_times(tf), X=X, U=U, Z=Z, w=w, lam_x=lam_x, lam_g=lam_g,
+                           state_names=list(ocp.state_names), control_names=list(ocp.control_names),
+                           algebraic_names=list(ocp.algebraic_names), warm_started=use_warm)
+
+
+def with_status(solution: OCPSolution, status: str, reason: str) -> OCPSolution:
+    """A copy of ``solution`` marked as failed with ``status``/``reason``."""
+    return replace(solution, status=status, success=False, reason=reason)

@@ -1,0 +1,182 @@
+"""Meshes for Legendre–Gauss–Radau collocation and error-driven h-refinement.
+
+A :class:`Mesh` is a partition of the normalised horizon ``[0, 1]`` into intervals, each carrying
+``degree`` Radau collocation points (the interval's right end is one of them). Refinement
+(:func:`refine`) re-solves on finer meshes until the per-interval error estimate — the deviation
+between the collocation states and an independent re-integration of the optimal controls across
+each interval (see :func:`handrim.ocp.verify.interval_errors`) — is below a tolerance, or until a
+budget of intervals or rounds is spent. Every round is recorded in the history.
+
+Splitting rule: an interval with error ``e > tol`` is cut into
+``n = clip(ceil((e / tol) ** (1 / (degree + 1))), 2, max_split)`` equal parts (the local error of
+Radau collocation at the stage points scales like ``h ** (degree + 1)``). When the budget would be
+exceeded, the intervals with the largest errors are split first.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import asdict, dataclass, field
+from typing import Callable, Sequence
+
+import casadi as ca
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Mesh:
+    """Interval lengths as fractions of the horizon (summing to 1) and the collocation degree."""
+
+    fractions: tuple[float, ...]
+    degree: int = 3
+
+    def __post_init__(self):
+        f = np.asarray(self.fractions, dtype=float)
+        if f.ndim != 1 or f.size == 0 or np.any(f <= 0):
+            raise ValueError("mesh fractions must be a non-empty list of positive numbers")
+        object.__setattr__(self, "fractions", tuple(float(v) for v in f / f.sum()))
+        if self.degree < 1:
+            raise ValueError("collocation degree must be >= 1")
+
+    @classmethod
+    def uniform(cls, n_intervals: int, degree: int = 3) -> "Mesh":
+        return cls(tuple([1.0 / n_intervals] * int(n_intervals)), int(degree))
+
+    @property
+    def n_intervals(self) -> int:
+        return len(self.fractions)
+
+    @property
+    def breakpoints(self) -> np.ndarray:
+        """Normalised mesh points ``0 = s_0 < … < s_N = 1``."""
+        b = np.concatenate([[0.0], np.cumsum(self.fractions)])
+        b[-1] = 1.0
+        return b
+
+    @property
+    def tau(self) -> np.ndarray:
+        """Radau collocation points in ``(0, 1]`` of one interval."""
+        return np.asarray(ca.collocation_points(self.degree, "radau"), dtype=float)
+
+    def node_positions(self) -> np.ndarray:
+        """Normalised times of every state node: 0, then each interval's collocation points."""
+        b = self.breakpoints
+        f = np.asarray(self.fractions)
+        inner = (b[:-1, None] + f[:, None] * self.tau[None, :]).reshape(-1)
+        return np.concatenate([[0.0], inner])
+
+    def split(self, parts: Sequence[int]) -> "Mesh":
+        """Cut interval ``k`` into ``parts[k]`` equal pieces (1 = unchanged)."""
+        if len(parts) != self.n_intervals:
+            raise ValueError("one entry per interval expected")
+        new: list[float] = []
+        for frac, n in zip(self.fractions, parts):
+            new.extend([frac / int(n)] * int(n))
+        return Mesh(tuple(new), self.degree)
+
+
+def split_counts(errors: np.ndarray, tol: float, degree: int, max_intervals: int,
+                 max_split: int = 4) -> np.ndarray:
+    """How many pieces each interval is cut into (see the module docstring)."""
+    errors = np.asarray(errors, dtype=float)
+    parts = np.ones(errors.size, dtype=int)
+    bad = np.where(~np.isfinite(errors) | (errors > tol))[0]
+    if bad.size == 0:
+        return parts
+    ratio = np.where(np.isfinite(errors[bad]), errors[bad] / tol, 1e6)
+    want = np.clip(np.ceil(ratio ** (1.0 / (degree + 1))), 2, max_split).astype(int)
+    budget = max_intervals - errors.size
+    order = np.argsort(-np.where(np.isfinite(errors[bad]), errors[bad], np.inf), kind="stable")
+    for i in order:
+        extra = min(want[i] - 1, budget)
+        if extra <= 0:
+            break
+        parts[bad[i]] += extra
+        budget -= extra
+    return parts
+
+
+@dataclass
+class MeshRound:
+    """One round of mesh refinement, as recorded in the history."""
+
+    round: int
+    n_intervals: int
+    n_variables: int
+    n_constraints: int
+    status: str
+    success: bool
+    ipopt_iterations: int
+    objective: float | None
+    max_error: float | None
+    intervals_above_tol: int | None
+    build_time_s: float
+    solve_time_s: float
+    error_time_s: float
+
+    def to_dict(self, timing: bool = True) -> dict:
+        d = asdict(self)
+        if not timing:
+            for key in ("build_time_s", "solve_time_s", "error_time_s"):
+                d.pop(key)
+        return d
+
+
+@dataclass
+class RefinementResult:
+    solution: object            # OCPSolution of the last round
+    transcription: object       # the Collocation of the last round
+    history: list[MeshRound] = field(default_factory=list)
+    converged: bool = False
+    reason: str = ""
+    tolerance: float = 0.0
+
+
+def refine(make_transcription: Callable[[Mesh], object], mesh: Mesh, p, guess,
+           interval_errors: Callable[[object], np.ndarray], tol: float, max_intervals: int,
+           max_rounds: int, max_split: int = 4) -> RefinementResult:
+    """Solve, estimate per-interval errors, split, re-solve (warm from the previous round).
+
+    ``make_transcription(mesh)`` returns a :class:`~handrim.ocp.collocation.Collocation`;
+    ``interval_errors(solution)`` returns one error per interval (the same measure the
+    verification uses). Stops when the largest error is at most ``tol`` (converged), or when a
+    solve fails, or when ``max_rounds``/``max_intervals`` is reached (not converged; reason said).
+    """
+    history: list[MeshRound] = []
+    solution = transcription = None
+    reason = ""
+    converged = False
+    for rnd in range(1, max_rounds + 1):
+        t0 = time.perf_counter()
+        transcription = make_transcription(mesh)
+        build = time.perf_counter() - t0
+        solution = transcription.solve(p, guess)
+        t1 = time.perf_counter()
+        errors = interval_errors(solution) if solution.success else None
+        err_time = time.perf_counter() - t1
+        max_err = float(np.max(errors)) if errors is not None else None
+        n_bad = int(np.sum(~(errors <= tol))) if errors is not None else None
+        history.append(MeshRound(rnd, mesh.n_intervals, transcription.n_variables,
+                                 transcription.n_constraints, solution.status, solution.success,
+                                 solution.iterations, solution.objective if solution.success else None,
+                                 max_err, n_bad, build, solution.solve_time, err_time))
+        if not solution.success:
+            reason = f"NLP solve failed in mesh round {rnd}: {solution.reason}"
+            break
+        if max_err is not None and max_err <= tol:
+            converged = True
+            reason = f"mesh error {max_err:.2e} <= tolerance {tol:.1e} after {rnd} round(s)"
+            break
+        if rnd == max_rounds:
+            reason = f"mesh round budget ({max_rounds}) spent; error {max_err:.2e} > tolerance {tol:.1e}"
+            break
+        parts = split_counts(errors, tol, mesh.degree, max_intervals, max_split)
+        if np.all(parts == 1):
+            reason = (f"mesh interval budget ({max_intervals}) reached; error {max_err:.2e} > "
+                      f"tolerance {tol:.1e}")
+            break
+        mesh = mesh.split(parts)
+        guess = solution
+    return RefinementResult(solution, transcription, history, converged, reason, tol)
+
