@@ -1,0 +1,109 @@
+"""Lab-file readers (bsip_3d.csv, session.yaml) and parameter containers."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pytest
+
+from handrim.errors import InputError
+from handrim.models import ParameterFileError, ParameterSpace, PlanarParams, read_bsip_3d, read_session
+
+SUBJECT = Path(__file__).resolve().parents[2] / "raw_data" / "wcB003"
+
+
+def test_committed_files_read(bsip, session):
+    assert bsip.torso.length_m == 0.647 and bsip.torso.inertia_xz_kgm2 == 2.33 and bsip.torso.inertia_y_kgm2 == 1.67
+    assert bsip.upper_arm.principal_inertia() == (0.000243, 0.0000388, 0.000243)
+    assert bsip.forearm.mass_kg == 1.53 and bsip.hand.com_m == 0.0
+    assert session.synthetic is True and "Synthetic" in session.provenance
+    assert (session.hip_x_m, session.hip_y_m) == (-0.112, 0.180)
+    assert session.wheel_inertia_kgm2 == pytest.approx(3.73, abs=5e-3)
+    assert session.camber_rad == pytest.approx(math.radians(18.0))
+    assert session.ergometer.drag_coefficient_n_s2_m2 == 0.3 and session.ergometer.flywheel_friction_kf_s2_m2 == 1e-6
+
+
+def test_planar_params_from_files(bsip, session):
+    p = PlanarParams.from_files(bsip, session)
+    assert p.torso.inertia_kgm2 == 2.33 and p.hand.mass_kg == 0.578
+    assert p.upper_arm.length_m == 0.291  # Table 3.2 default until identification supplies one
+    assert p.wheel_inertia_kgm2 == pytest.approx(session.wheel_inertia_kgm2)
+    assert math.degrees(p.grip_angle_rad) == pytest.approx(54.64, abs=0.01)
+
+
+def _write(tmp_path, name, text):
+    f = tmp_path / name
+    f.write_text(text)
+    return f
+
+
+GOOD_CSV = (SUBJECT / "bsip_3d.csv").read_text()
+GOOD_YAML = (SUBJECT / "session.yaml").read_text()
+
+
+@pytest.mark.parametrize(
+    "text, line, col, words",
+    [
+        (GOOD_CSV.replace("inertia_y_kgm2", "inertia_y"), 1, 48, "header"),
+        (GOOD_CSV.replace("2.68", "2,68"), 3, 1, "expected 6 fields"),
+        (GOOD_CSV.replace("2.68", "heavy"), 3, 23, "not a number"),
+        (GOOD_CSV.replace("forearm,0.247,0.113,1.53", "forearm,0.247,0.113,-1.53"), 4, 21, "must be > 0"),
+        (GOOD_CSV.replace("hand,", "foot,"), 5, 1, "unknown segment"),
+        (GOOD_CSV.replace("hand,", "forearm,"), 5, 1, "listed twice"),
+        (GOOD_CSV.replace("0.301,0.145", "0.301,0.345"), 3, 1, "beyond the segment length"),
+        ("\n".join(GOOD_CSV.splitlines()[:-1]) + "\n", 5, 1, "missing segment row(s): hand"),
+    ],
+)
+def test_bsip_csv_errors(tmp_path, text, line, col, words):
+    f = _write(tmp_path, "bsip_3d.csv", text)
+    with pytest.raises(ParameterFileError) as e:
+        read_bsip_3d(f)
+    err = e.value
+    assert isinstance(err, InputError)
+    assert (err.line, err.column) == (line, col)
+    assert words in str(err) and str(err).startswith(f"{f}:{line}:{col}: ")
+
+
+@pytest.mark.parametrize(
+    "text, line, words",
+    [
+        (GOOD_YAML.replace("hip_y_m: 0.180", "hip_y_m: [0.180"), None, "YAML syntax error"),
+        (GOOD_YAML.replace("hip_y_m: 0.180", "hip_y_m: high"), 7, "not a number"),
+        (GOOD_YAML.replace("hip_y_m: 0.180", "hip_y: 0.180"), 7, "unknown key 'hip_y'"),
+        (GOOD_YAML.replace("camber_deg: 18.0\n", ""), 3, "missing key(s) camber_deg"),
+        (GOOD_YAML.replace("synthetic: true", "synthetic: maybe"), 3, "expected true/false"),
+        (GOOD_YAML.replace("mass_one_side_kg: 40.1", "mass_one_side_kg: 45.0"), 11, "not half of"),
+        (GOOD_YAML.replace("wheel_radius_m: 0.305", "wheel_radius_m: -0.305"), 9, "must be > 0"),
+        (GOOD_YAML.replace("  gravity_m_s2: 9.81", "  gravity: 9.81"), 18, "unknown key ergometer.'gravity'"),
+    ],
+)
+def test_session_yaml_errors(tmp_path, text, line, words):
+    f = _write(tmp_path, "session.yaml", text)
+    with pytest.raises(ParameterFileError) as e:
+        read_session(f)
+    if line is not None:
+        assert e.value.line == line and e.value.column is not None
+    else:
+        assert e.value.line is not None
+    assert words in str(e.value)
+
+
+def test_session_accepts_plain_exponent(tmp_path):
+    f = _write(tmp_path, "session.yaml", GOOD_YAML.replace("1.0e-6", "1e-6"))
+    assert read_session(f).ergometer.flywheel_friction_kf_s2_m2 == 1e-6
+
+
+def test_missing_file(tmp_path):
+    with pytest.raises(ParameterFileError, match="file not found"):
+        read_session(tmp_path / "nope.yaml")
+
+
+def test_parameter_space():
+    s = ParameterSpace({"a": 1.0, "b": 2.0}, ("b",))
+    assert s.p.numel() == 1 and list(s.p0) == [2.0]
+    assert float(s["a"]) == 1.0 and s.vector(b=5.0).tolist() == [5.0]
+    with pytest.raises(ValueError, match="unknown symbolic"):
+        ParameterSpace({"a": 1.0}, ("z",))
+    with pytest.raises(KeyError):
+        s.vector(a=3.0)
