@@ -11,3 +11,5 @@ results_dir: results
 torque:
   isokinetic_window_fraction: 0.70
   isometric_plateau_fraction: 0.90
+  torque_velocity:
+    above_curve_weight: 10.0   # squared residuals of points above the fitted curve count this much
