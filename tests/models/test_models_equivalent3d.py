@@ -203,3 +203,42 @@ def test_projection_utilities():
     P3 = np.vstack([P2, np.zeros(5)]).T
     ang = planar_joint_angles(*P3, Plane.sagittal())
     assert [float(ang[k]) for k in ("q_t", "q_s", "q_e", "q_w")] == pytest.approx([*q[:3], cc.wrist_angle_np(q)], abs=1e-12)
+
+
+def test_wrist_euler_rates_match_finite_differences(passive_run):
+    r = passive_run
+    h = r.t[1] - r.t[0]
+    fd = (r.wrist_euler[2:] - r.wrist_euler[:-2]) / (2 * h)
+    assert fd == pytest.approx(r.wrist_euler_rate[1:-1], abs=2e-3 * np.abs(r.wrist_euler_rate).max())
+    fdd = (r.wrist_euler_rate[2:] - r.wrist_euler_rate[:-2]) / (2 * h)
+    assert fdd == pytest.approx(r.wrist_euler_acc[1:-1], abs=2e-3 * np.abs(r.wrist_euler_acc).max())
+
+
+def test_open_chain_3d_inverse_dynamics_statics(eq3d):
+    """At rest, joint loads must balance gravity and a hand force (moment equilibrium of the
+    distal sub-chains about each joint centre) - computed here from positions alone."""
+    b = eq3d.bsip
+    rng = np.random.default_rng(41)
+    g = np.array([0.0, -9.81, 0.0])
+    for _ in range(3):
+        q8 = Angles3D.table_b2().vector() + rng.uniform(-0.3, 0.3, 8)
+        F = rng.uniform(-60, 60, 3)
+        out = eq3d.inverse_dynamics_open(q8[None], np.zeros((1, 8)), np.zeros((1, 8)), F[None])
+        H, S, E, W, C = evaluate(eq3d.kinematics_open, q8)[0].T
+        # segment COMs along the -y axes: from the joint centres (lengths are exact)
+        G_ua = S + (E - S) * b.upper_arm.com_m / b.upper_arm.length_m
+        G_fa = E + (W - E) * b.forearm.com_m / b.forearm.length_m
+        G_h = W + (C - W) * b.hand.com_m / b.hand.length_m
+        G_t = H + (S - H) * b.torso.com_m / b.torso.length_m
+        loads = {"hand": [(C, F), (G_h, b.hand.mass_kg * g)], "forearm": [(G_fa, b.forearm.mass_kg * g)],
+                 "upper_arm": [(G_ua, b.upper_arm.mass_kg * g)], "torso": [(G_t, b.torso.mass_kg * g)]}
+
+        def moment(about, parts):
+            return sum(np.cross(p - about, f) for part in parts for p, f in loads[part])
+
+        assert out["wrist"][0] == pytest.approx(-moment(W, ["hand"]), abs=1e-9)
+        elbow = -moment(E, ["hand", "forearm"]) @ out["elbow_axis"][0]
+        assert out["elbow"][0] == pytest.approx(elbow, abs=1e-9)
+        assert out["shoulder"][0] == pytest.approx(-moment(S, ["hand", "forearm", "upper_arm"]), abs=1e-9)
+        # q_t turns about -z: its generalised force is the z-moment of all loads about the hip
+        assert out["torso"][0] == pytest.approx(moment(H, ["hand", "forearm", "upper_arm", "torso"])[2], abs=1e-9)

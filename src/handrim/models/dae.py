@@ -66,6 +66,10 @@ class DAESolution:
     settings: dict = field(default_factory=dict)
 
 
+class _Budget(Exception):
+    """Evaluation budget exhausted."""
+
+
 def kkt_solve(M: np.ndarray, f: np.ndarray, J: np.ndarray, rhs_c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Solve ``[[M, -Jᵀ], [J, 0]] [q̈; λ] = [f; rhs_c]``."""
     n, m = M.shape[0], J.shape[0]
@@ -111,11 +115,13 @@ def integrate_constrained(
     rtol: float = 1e-10,
     atol: float = 1e-12,
     on_sample: Callable[[float, np.ndarray, np.ndarray], None] | None = None,
+    max_rhs: int = 200_000,
 ) -> DAESolution:
     """Integrate the constrained system over ``t_grid`` (see module docstring).
 
     The initial state is projected onto the position and velocity constraints first. A failure
-    (integrator error, singular KKT matrix) ends the run early with ``success=False`` and the
+    (integrator error, singular KKT matrix, more than ``max_rhs`` right-hand-side evaluations -
+    the symptom of a kinematic singularity) ends the run early with ``success=False`` and the
     samples reached so far; it never raises.
     """
     t_grid = np.asarray(t_grid, dtype=float)
@@ -125,6 +131,8 @@ def integrate_constrained(
 
     def rhs(t: float, y: np.ndarray) -> np.ndarray:
         counter[0] += 1
+        if counter[0] > max_rhs:
+            raise _Budget(f"more than {max_rhs} right-hand-side evaluations near t = {t:.6g} s (singular configuration?)")
         q, qd = y[:n], y[n:]
         M, f, J, gamma, phi, b = sys.parts(t, q, qd)
         c = gamma - 2.0 * alpha * (J @ qd - b) - beta * beta * phi
@@ -169,7 +177,7 @@ def integrate_constrained(
                 q, qd = sol.y[:n, k], sol.y[n:, k]
                 qdd, lam, da, dv = sample(sol.t[k], q, qd)
                 Q.append(q), QD.append(qd), QDD.append(qdd), LAM.append(lam), DB.append(da), DA.append(da), DV.append(dv)
-    except (np.linalg.LinAlgError, RuntimeError) as e:
+    except (np.linalg.LinAlgError, RuntimeError, _Budget) as e:
         success, message = False, f"stopped after {len(Q)} samples: {e}"
     k = len(Q)
     return DAESolution(

@@ -45,7 +45,7 @@ import casadi as ca
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from ._numeric import evaluate
+from ._numeric import evaluate, evaluate_series
 from .dae import integrate_constrained
 from .multibody import Ball, Fixed, MultibodyModel, Revolute, make_function
 from .parameters import Bsip3D, Session
@@ -143,7 +143,10 @@ class Prescribed3DResult:
     shoulder_euler: np.ndarray  # (N, 3) body-fixed XYZ
     elbow_angle: np.ndarray  # (N,)
     wrist_euler: np.ndarray  # (N, 3) body-fixed XYZ, from R_forearmᵀ R_hand
+    wrist_euler_rate: np.ndarray  # (N, 3) their time derivatives (exact, from q, q̇)
+    wrist_euler_acc: np.ndarray  # (N, 3) second derivatives (exact, from q, q̇, q̈)
     joint_centres: dict[str, np.ndarray]  # hip, shoulder, elbow, wrist, contact, hub -> (N, 3)
+    segment_coms: dict[str, np.ndarray]  # torso, upper_arm, forearm, hand -> (N, 3)
     orientations: dict[str, np.ndarray]  # torso, upper_arm, forearm, hand, wheel -> (N, 3, 3)
     wrist_force: np.ndarray  # (N, 3) force on the forearm at the wrist (world)
     prescribed_torques: np.ndarray  # (N, 2) generalised forces driving q_t and q_wc
@@ -163,6 +166,14 @@ class Prescribed3DResult:
         plane = plane or Plane.wheel(self.camber, self.joint_centres["hub"][0])
         jc = {k: v for k, v in self.joint_centres.items() if k != "hub"}
         return project_chain(jc, plane, self.wrist_force)
+
+    def open_chain_coordinates(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(q8, q̇8, q̈8)`` of the open chain with the wrist ball joint (torso, shoulder XYZ,
+        elbow, wrist XYZ), for :meth:`Equivalent3D.inverse_dynamics_open`."""
+        q8 = np.hstack([self.q[:, :5], self.wrist_euler])
+        qd8 = np.hstack([self.qd[:, :5], self.wrist_euler_rate])
+        qdd8 = np.hstack([self.qdd[:, :5], self.wrist_euler_acc])
+        return q8, qd8, qdd8
 
     def to_frame(self) -> Any:
         """Wide table, one row per sample, unit suffixes in the column names."""
@@ -194,6 +205,11 @@ def _rx(a: float) -> np.ndarray:
 def _rz(a: float) -> np.ndarray:
     c, s = math.cos(a), math.sin(a)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _xyz_angles(R: Any) -> Any:
+    """Intrinsic X-Y-Z angles of ``R = Rx(a) Ry(b) Rz(c)`` (|b| < 90°), symbolic."""
+    return ca.vertcat(ca.atan2(-R[1, 2], R[2, 2]), ca.asin(R[0, 2]), ca.atan2(-R[0, 1], R[0, 0]))
 
 
 def _seg_inertia(seg: Any) -> tuple[float, float, float]:
@@ -260,7 +276,11 @@ class Equivalent3D:
         mb = MultibodyModel(q, gravity=(0, -self.gravity, 0))
         self._add_arm(mb, q[0], q[1:4], q[4])
         b = self.bsip
-        mb.add_body("hand", "forearm", Ball(q[5:8]), (0, -b.forearm.length_m, 0), mass=b.hand.mass_kg)
+        mb.add_body(
+            "hand", "forearm", Ball(q[5:8]), (0, -b.forearm.length_m, 0),
+            mass=b.hand.mass_kg, com=(0, -b.hand.com_m, 0), inertia=_seg_inertia(b.hand),
+        )
+        self._mb_open = mb
         contact = mb.point("hand", (0, -b.hand.length_m, 0))
         P = ca.horzcat(mb.origin("torso"), mb.origin("upper_arm"), mb.origin("forearm"), mb.origin("hand"), contact)
         g = self.camber
@@ -347,6 +367,18 @@ class Equivalent3D:
         self.rotations = F("rotations", [("q", q)], [("R", rots)])
         self._parts = F("parts", [("q", q), ("qd", qd)], [("M", M), ("h", h), ("J", J), ("Jdqd", Jdqd), ("phi", phi)])
         self._pc = F("pc", [("q", q)], [("phi", phi), ("J", J)])
+        coms = ca.horzcat(*[mb.com(n) for n in ("torso", "upper_arm", "forearm", "hand")])
+        self.com_positions = F("com_positions", [("q", q)], [("C", coms)])
+        Rrel = mb.rotation("forearm").T @ mb.rotation("hand")
+        w = _xyz_angles(Rrel)
+        wd = ca.jtimes(w, q, qd)
+        qdd = mb.qdd
+        wdd = ca.jtimes(wd, q, qd) + ca.jtimes(wd, qd, qdd)
+        self.wrist_euler_fn = F("wrist_euler", [("q", q), ("qd", qd), ("qdd", qdd)], [("w", w), ("wd", wd), ("wdd", wdd)])
+        self._outputs = F(
+            "outputs", [("q", q), ("qd", qd), ("qdd", qdd)],
+            [("P", pts), ("C", coms), ("R", rots), ("w", w), ("wd", wd), ("wdd", wdd)],
+        )
 
     # ------------------------------------------------------------------ numeric helpers
     @property
@@ -365,6 +397,49 @@ class Equivalent3D:
         Rrel = R[:, 6:9].T @ R[:, 9:12]
         return Rotation.from_matrix(Rrel).as_euler("XYZ")
 
+    # ------------------------------------------------------------------ open-chain inverse dynamics
+    def _build_open_dynamics(self) -> None:
+        mb = self._mb_open
+        q, qd, qdd = mb.q, mb.qd, mb.qdd
+        f, mom = ca.SX.sym("f", 3), ca.SX.sym("m", 3)
+        contact = mb.point("hand", (0, -self.bsip.hand.length_m, 0))
+        Jc = ca.jacobian(contact, q)
+        Jw = ca.jacobian(mb.angular_velocity("hand"), qd)
+        Q = mb.inverse_dynamics(qdd) - Jc.T @ f - Jw.T @ mom
+        Es = ca.jacobian(mb.angular_velocity("upper_arm") - mb.angular_velocity("torso"), qd)[:, 1:4]
+        Ew = ca.jacobian(mb.angular_velocity("hand") - mb.angular_velocity("forearm"), qd)[:, 5:8]
+        elbow_axis = mb.rotation("forearm")[:, 2]
+        out = [
+            ("Q", Q),
+            ("shoulder", ca.solve(Es.T, Q[1:4])),
+            ("elbow_axis", elbow_axis),
+            ("wrist", ca.solve(Ew.T, Q[5:8])),
+        ]
+        self._open_id = make_function(
+            "inverse_dynamics_open", [("q", q), ("qd", qd), ("qdd", qdd), ("f", f), ("m", mom)], out, cse=False
+        )
+
+    def inverse_dynamics_open(self, q8: Any, qd8: Any, qdd8: Any, force: Any = None, moment: Any = None) -> dict[str, np.ndarray]:
+        """3D inverse dynamics of the open chain torso-upper arm-forearm-hand (wrist ball joint).
+
+        Coordinates ``q8 = (q_t, s_x, s_y, s_z, q_e, w_x, w_y, w_z)`` (series (N, 8), e.g. from
+        :meth:`Prescribed3DResult.open_chain_coordinates`); ``force`` (N, 3) is applied *to* the
+        hand at its contact point and ``moment`` (N, 3) is a free moment on the hand, both world
+        axes. Returns ``Q`` (N, 8) generalised forces and the joint loads the proximal segment
+        exerts on the distal one: ``torso`` (N,) torque on q_t, ``shoulder`` and ``wrist``
+        (N, 3) moment vectors (world axes, from the Euler-angle generalised forces through
+        ``Q = Eᵀ m``, ``ω_rel = E θ̇``), ``elbow`` (N,) torque about the elbow axis and
+        ``elbow_axis`` (N, 3).
+        """
+        if not hasattr(self, "_open_id"):
+            self._build_open_dynamics()
+        q8 = np.atleast_2d(np.asarray(q8, dtype=float))
+        N = q8.shape[0]
+        force = np.zeros((N, 3)) if force is None else np.broadcast_to(np.asarray(force, dtype=float), (N, 3))
+        moment = np.zeros((N, 3)) if moment is None else np.broadcast_to(np.asarray(moment, dtype=float), (N, 3))
+        Q, sh, ax, wr = evaluate_series(self._open_id, [q8, np.atleast_2d(qd8), np.atleast_2d(qdd8), force, moment], [], ["s"] * 5)
+        return {"Q": Q, "torso": Q[:, 0], "shoulder": sh, "elbow": Q[:, 4], "elbow_axis": ax, "wrist": wr}
+
     # ------------------------------------------------------------------ simulation
     def simulate_prescribed(
         self,
@@ -380,6 +455,7 @@ class Equivalent3D:
         method: str = "DOP853",
         rtol: float = 1e-10,
         atol: float = 1e-12,
+        project: bool = True,
     ) -> Prescribed3DResult:
         """Prescribed torso and wheel motion (callables ``t -> (θ, θ̇, θ̈)``), passive arm.
 
@@ -393,7 +469,7 @@ class Equivalent3D:
         sys = _Prescribed3DSystem(self, torso_motion, wheel_motion, arm_forces)
         qa0 = self.initial_coordinates()[list(self.arm)] if q_arm0 is None else np.asarray(q_arm0, dtype=float)
         qda0 = np.zeros(4) if qd_arm0 is None else np.asarray(qd_arm0, dtype=float)
-        sol = integrate_constrained(sys, t_grid, qa0, qda0, alpha=alpha, beta=beta, project=True, method=method, rtol=rtol, atol=atol)
+        sol = integrate_constrained(sys, t_grid, qa0, qda0, alpha=alpha, beta=beta, project=project, method=method, rtol=rtol, atol=atol)
         N = len(sol.t)
         Q = np.zeros((N, 6))
         QD, QDD = np.zeros((N, 6)), np.zeros((N, 6))
@@ -402,24 +478,29 @@ class Equivalent3D:
             Q[k, list(self.prescribed)], QD[k, list(self.prescribed)], QDD[k, list(self.prescribed)] = qp, qdp, qddp
             Q[k, list(self.arm)], QD[k, list(self.arm)], QDD[k, list(self.arm)] = sol.q[k], sol.qd[k], sol.qdd[k]
         centres = {n: np.zeros((N, 3)) for n in ("hip", "shoulder", "elbow", "wrist", "contact", "hub")}
+        coms = {n: np.zeros((N, 3)) for n in ("torso", "upper_arm", "forearm", "hand")}
         rots = {n: np.zeros((N, 3, 3)) for n in ("torso", "upper_arm", "forearm", "hand", "wheel")}
         drive = np.zeros((N, 2))
+        wr, wra, wrd = np.zeros((N, 3)), np.zeros((N, 3)), np.zeros((N, 3))
         for k in range(N):
-            P = evaluate(self.joint_positions, Q[k])[0]
+            P, C, R, w, wd, wdd = evaluate(self._outputs, Q[k], QD[k], QDD[k])
             for i, n in enumerate(centres):
                 centres[n][k] = P[:, i]
-            R = evaluate(self.rotations, Q[k])[0]
+            for i, n in enumerate(coms):
+                coms[n][k] = C[:, i]
             for i, n in enumerate(rots):
                 rots[n][k] = R[:, 3 * i : 3 * i + 3]
+            wr[k], wrd[k], wra[k] = w, wd, wdd
             M, h, J, _, _ = evaluate(self._parts, Q[k], QD[k])
             gen = M @ QDD[k] + h - J.T @ sol.lam[k]
             drive[k] = gen[list(self.prescribed)]
-        wrist = np.unwrap(Rotation.from_matrix(np.einsum("nji,njk->nik", rots["forearm"], rots["hand"])).as_euler("XYZ"), axis=0)
+        wrist = np.unwrap(wr, axis=0)
         qa_ref = self.initial_coordinates()[list(self.arm)]
         return Prescribed3DResult(
             t=sol.t, q=Q, qd=QD, qdd=QDD,
             shoulder_euler=Q[:, 1:4].copy(), elbow_angle=Q[:, 4].copy(), wrist_euler=wrist,
-            joint_centres=centres, orientations=rots, wrist_force=sol.lam.copy(), prescribed_torques=drive,
+            wrist_euler_rate=wrd, wrist_euler_acc=wra,
+            joint_centres=centres, segment_coms=coms, orientations=rots, wrist_force=sol.lam.copy(), prescribed_torques=drive,
             drift_before=sol.drift_before, closure_error=sol.drift_after, velocity_error=sol.velocity_drift,
             start_adjustment_deg=np.degrees(sol.q[0] - qa_ref) if N else np.full(4, np.nan),
             camber=self.camber, success=sol.success, message=sol.message, wall_time_s=sol.wall_time_s, n_rhs=sol.n_rhs,
