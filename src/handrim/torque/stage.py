@@ -24,7 +24,6 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
 from handrim.config import load_config
@@ -105,7 +104,9 @@ class TorqueStageResult:
 
 
 def _default_literature_dir(biodex_dir: Path) -> Path:
-    return biodex_dir.resolve().parent.parent / "literature"
+    """``raw_data/literature`` beside ``raw_data/{subject}/biodex`` (kept relative when given so)."""
+    base = biodex_dir if len(biodex_dir.parts) >= 3 else biodex_dir.resolve()
+    return base.parent.parent / "literature"
 
 
 def _subject_name(exports: dict[ExportKind, BiodexExport], biodex_dir: Path) -> str:
@@ -122,7 +123,11 @@ def analyse(biodex_dir: str | Path, literature_dir: str | Path | None = None,
     biodex_dir = Path(biodex_dir)
     literature_dir = Path(literature_dir) if literature_dir is not None else _default_literature_dir(biodex_dir)
     exports = read_biodex_folder(biodex_dir)
+    for kind, export in exports.items():
+        log.info("%s: %s (%s, %s, %d samples)", kind.label, export.path, export.layout, export.torque_units,
+                 export.n_samples)
     literature = read_literature(literature_dir)
+    log.info("literature inputs from %s", literature_dir)
     subject = subject or _subject_name(exports, biodex_dir)
 
     actions: dict[tuple[str, str], ActionResult] = {}
@@ -291,6 +296,7 @@ def run_torque_stage(biodex_dir: str | Path, out_dir: str | Path, literature_dir
         result.outputs["torque_fits.pdf"] = write_report(out_dir / "torque_fits.pdf", result)
     result.outputs["params.json"] = write_torque_params(out_dir / "params.json", result.params)
     result.seconds = time.perf_counter() - start
+    log.info("wrote %s in %.1f s", ", ".join(sorted(result.outputs)), result.seconds)
     return result
 
 
@@ -298,10 +304,10 @@ def summary_lines(result: TorqueStageResult) -> list[str]:
     lines = [f"subject {result.subject}: synthetic input {result.params.synthetic_input}"]
     for (joint, action), r in result.actions.items():
         v = r.tv_weighted.values
-        lines.append(f"{joint:8s} {action:8s} T0 {v['T0']:6.1f} N-m  wmax {v['wmax'] / DEG:6.0f}  wc {v['wc'] / DEG:5.0f}"
-                     f"  amin {v['amin']:.2f}  wr {v['wr'] / DEG:4.0f}  w1 {v['w1'] / DEG:5.0f} deg/s  "
-                     f"R2 {r.tv_weighted.r2:.3f}  below {r.tv_weighted.share_below:.0%}  |  "
-                     f"torque-angle R2 {r.torque_angle.r2:.3f}  max {r.isometric_max_nm:.1f} N-m")
+        lines.append(f"{joint} {action}: T0 {v['T0']:.1f} N-m, wmax {v['wmax'] / DEG:.0f}, wc {v['wc'] / DEG:.0f}, "
+                     f"amin {v['amin']:.2f}, wr {v['wr'] / DEG:.0f}, w1 {v['w1'] / DEG:.0f} deg/s")
+        lines.append(f"    torque-velocity R2 {r.tv_weighted.r2:.3f}, {r.tv_weighted.share_below:.0%} of points "
+                     f"below; torque-angle R2 {r.torque_angle.r2:.3f}; isometric max {r.isometric_max_nm:.1f} N-m")
     lines.append(f"elbow passive R2 {result.passive_fit.r2:.3f}")
     return lines
 
