@@ -73,3 +73,24 @@ def test_crosscheck_detects_a_wrong_parameter(chain):
     M, h = chain.parts(q, u)[:2]
     assert max(_max_err(M, sm.M(q)), _max_err(h, sm.h(q, u))) > 1e-3
     assert PlanarParams.default().torso.mass_kg == 25.8
+
+
+def test_every_parameter_can_be_symbolic(chain):
+    """Same numbers whether a parameter is a baked-in constant or a symbol fed its value."""
+    names = tuple(chain.params.flat())
+    sym = ClosedChain2D(chain.params, symbolic=names)
+    for q, u in random_states(4, 3, seed=15):
+        a, b = chain.parts(q, u), sym.parts(q, u)
+        for x, y in zip(a, b):
+            assert _max_err(x, y) < 1e-12
+    q = sym.initial_configuration(0.6, -0.03)
+    assert _max_err(q, chain.initial_configuration(0.6, -0.03)) < 1e-12
+    # and a changed symbolic value reaches the model: law of cosines with the new forearm length
+    p = sym.space.vector(**{"forearm.length": 0.26})
+    q2 = sym.initial_configuration(0.6, -0.03, p)
+    P = np.array(sym.joint_positions(q2, p))
+    d = np.linalg.norm(P[:, 3] - P[:, 1])
+    L1 = chain.params.upper_arm.length_m
+    assert np.linalg.norm(P[:, 3] - P[:, 2]) == pytest.approx(0.26)
+    assert math.cos(q2[2]) == pytest.approx((d**2 - L1**2 - 0.26**2) / (2 * L1 * 0.26))
+    assert abs(q2[2] - q[2]) > 0.05

@@ -107,6 +107,10 @@ def test_passive_run_closure_and_outputs(passive_run, eq3d):
     assert pc.lengths["upper_arm"][0] == pytest.approx(0.285, abs=1e-3)
     assert np.ptp(pc.lengths["upper_arm"]) > 5e-3
     assert np.all(pc.lengths["upper_arm"] <= 0.301 + 1e-12)
+    # published cross-reference (not a fit): the thesis identified 0.291 / 0.244 m and found them
+    # equal to the mean projected lengths of this very simulation
+    assert pc.lengths["upper_arm"].mean() == pytest.approx(0.291, abs=1e-3)
+    assert pc.lengths["forearm"].mean() == pytest.approx(0.244, abs=1e-3)
     df = r.to_frame()
     assert len(df) == len(r.t) and {"t_s", "wrist_force_y_n", "elbow_x_m", "closure_error_m"} <= set(df.columns)
 

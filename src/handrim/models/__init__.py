@@ -45,8 +45,10 @@ Parameters and lab files (:mod:`.parameters`)
 3D equivalent model (:mod:`.equivalent3d`) - ``Equivalent3D(bsip, session, camber=0.0, initial_angles=None, wheel_angle0=None)``
     ``.initial`` (``InitialAdjustment``: least-squares posture adjustment, lateral offset),
     ``simulate_prescribed(t_grid, torso_motion=TORSO_MOTION_B3, wheel_motion=WHEEL_MOTION_B3, ...)
-    -> Prescribed3DResult`` (``.project(plane)``, ``.to_frame()``), ``SinusoidMotion``,
-    ``Angles3D``.
+    -> Prescribed3DResult`` (``.project(plane)``, ``.to_frame()``, ``.open_chain_coordinates()``),
+    ``inverse_dynamics_open(q8, qd8, qdd8, force=None, moment=None)`` (3D open chain with the
+    wrist ball joint: generalised forces and shoulder/elbow/wrist joint moments),
+    ``SinusoidMotion``, ``Angles3D``.
 
 Projection (:mod:`.projection`)
     ``Plane.sagittal()``, ``Plane.wheel(camber, hub)``, ``project_points``, ``project_vectors``,
