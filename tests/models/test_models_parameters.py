@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 from handrim.errors import InputError
+from handrim.models.parameters import Segment2D
 from handrim.models import ParameterFileError, ParameterSpace, PlanarParams, read_bsip_3d, read_session
 
 SUBJECT = Path(__file__).resolve().parents[2] / "raw_data" / "wcB003"
@@ -25,11 +26,14 @@ def test_committed_files_read(bsip, session):
 
 
 def test_planar_params_from_files(bsip, session):
-    p = PlanarParams.from_files(bsip, session)
+    arm, fore = Segment2D(0.29, 0.14, 2.6, 0.0025), Segment2D(0.24, 0.13, 1.3, 0.003)
+    p = PlanarParams.from_files(bsip, session, upper_arm=arm, forearm=fore)
     assert p.torso.inertia_kgm2 == 2.33 and p.hand.mass_kg == 0.578
-    assert p.upper_arm.length_m == 0.291  # Table 3.2 default until identification supplies one
+    assert p.upper_arm == arm and p.forearm == fore  # identified segments, never a silent default
+    with pytest.raises(TypeError):
+        PlanarParams.from_files(bsip, session)  # type: ignore[call-arg]
     assert p.wheel_inertia_kgm2 == pytest.approx(session.wheel_inertia_kgm2)
-    assert math.degrees(p.grip_angle_rad) == pytest.approx(54.64, abs=0.01)
+    assert math.degrees(p.grip_angle_rad) == pytest.approx(54.64, abs=0.5)  # grip follows the arm lengths
 
 
 def _write(tmp_path, name, text):

@@ -204,12 +204,16 @@ class PlanarParams:
         cls,
         bsip: Bsip3D,
         session: Session,
-        upper_arm: Segment2D = TABLE_3_2_UPPER_ARM,
-        forearm: Segment2D = TABLE_3_2_FOREARM,
+        *,
+        upper_arm: Segment2D,
+        forearm: Segment2D,
         **overrides: Any,
     ) -> PlanarParams:
         """Torso and hand from the 3D BSIPs, arm segments from the identification stage, chair
-        geometry and wheel inertia from the session file."""
+        geometry and wheel inertia from the session file.
+
+        ``upper_arm`` and ``forearm`` are required: a stage must pass the identified segments
+        (``results/{subject}/bsip/bsip_2d.csv``), never fall back on the published Table 3.2."""
         base = cls(
             torso=bsip.torso.planar(),
             upper_arm=upper_arm,
