@@ -133,3 +133,20 @@ def test_config_changes_reach_the_fit(raw_copy):
     assert result.actions[("elbow", "flexor")].torque_angle.degree == 3
     r = result.actions[("shoulder", "flexor")]
     assert r.tv_weighted.values == pytest.approx(r.tv_unweighted.values)
+
+
+def test_generic_torque_velocity_override_from_config(raw_copy):
+    schema = yaml.safe_load(SCHEMA.read_text())
+    override = {"wrist": {"wmax_rad_s": 25.0, "gamma": 3.0, "tau_r": 1.5, "S": 2.5}}
+    config = validate_config({"subjects": ["wcB003"], "torque": {"generic_torque_velocity": override}}, schema)
+    result = analyse(raw_copy / "wcB003" / "biodex", settings=TorqueSettings.from_config(config["torque"]))
+    wrist = result.params.action("wrist", "extensor").torque_velocity_generic
+    assert (wrist.wmax, wrist.gamma, wrist.tau_r, wrist.S) == (25.0, 3.0, 1.5, 2.5)
+    assert "config" in wrist.source
+    torso = result.params.action("torso", "flexor").torque_velocity_generic
+    assert torso.wmax == 9.0 and "Millard" in torso.source  # untouched: from the literature file
+    from handrim.errors import ConfigError
+
+    with pytest.raises(ConfigError):  # an override names all four constants
+        validate_config({"subjects": ["wcB003"], "torque": {"generic_torque_velocity": {"torso": {"gamma": 3}}}},
+                        schema)

@@ -122,16 +122,16 @@ properties:
             type: object
             additionalProperties: false
             properties:
-              flexor: {type: integer, minimum: 1, maximum: 6, description: Degree for the flexor.}
-              extensor: {type: integer, minimum: 1, maximum: 6, description: Degree for the extensor.}
+              flexor: {type: integer, minimum: 1, maximum: 6, default: 4, description: Degree for the flexor.}
+              extensor: {type: integer, minimum: 1, maximum: 6, default: 2, description: Degree for the extensor.}
             default: {flexor: 4, extensor: 2}
           elbow:
             description: Elbow flexor and extensor (quadratic).
             type: object
             additionalProperties: false
             properties:
-              flexor: {type: integer, minimum: 1, maximum: 6, description: Degree for the flexor.}
-              extensor: {type: integer, minimum: 1, maximum: 6, description: Degree for the extensor.}
+              flexor: {type: integer, minimum: 1, maximum: 6, default: 2, description: Degree for the flexor.}
+              extensor: {type: integer, minimum: 1, maximum: 6, default: 2, description: Degree for the extensor.}
             default: {flexor: 2, extensor: 2}
       passive:
         description: Yamaguchi passive-torque fit of the elbow points (SPEC §2.5).
@@ -162,18 +162,22 @@ properties:
         additionalProperties: false
         properties:
           torso:
-            description: Torso flexor and extensor.
-            type: object
+            description: Torso flexor and extensor (all four constants); null = literature file.
+            type: [object, "null"]
+            default: null
             additionalProperties: false
+            required: [wmax_rad_s, gamma, tau_r, S]
             properties:
               wmax_rad_s: {type: number, exclusiveMinimum: 0, description: Concentric velocity of zero torque (rad/s).}
               gamma: {type: number, exclusiveMinimum: 0, description: Curvature (1/A_f).}
               tau_r: {type: number, exclusiveMinimum: 1, description: Eccentric asymptote (max eccentric / isometric).}
               S: {type: number, exclusiveMinimum: 0, description: Eccentric/concentric slope ratio at zero velocity.}
           wrist:
-            description: Wrist flexor and extensor.
-            type: object
+            description: Wrist flexor and extensor (all four constants); null = literature file.
+            type: [object, "null"]
+            default: null
             additionalProperties: false
+            required: [wmax_rad_s, gamma, tau_r, S]
             properties:
               wmax_rad_s: {type: number, exclusiveMinimum: 0, description: Concentric velocity of zero torque (rad/s).}
               gamma: {type: number, exclusiveMinimum: 0, description: Curvature (1/A_f).}

@@ -53,7 +53,8 @@ class TorqueSettings:
     polynomial_degree: dict[str, dict[str, int]] = field(default_factory=_default_degrees)
     passive: PassiveSettings = field(default_factory=PassiveSettings)
     #: joint → {wmax_rad_s, gamma, tau_r, S} overriding raw_data/literature/torque_velocity_generic.csv
-    generic_torque_velocity: dict[str, dict[str, float]] = field(default_factory=dict)
+    generic_torque_velocity: dict[str, dict[str, float] | None] = field(
+        default_factory=lambda: {"torso": None, "wrist": None})
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -71,7 +72,10 @@ class TorqueSettings:
             degrees = _default_degrees()
             for joint, actions in (section.pop("polynomial_degree", {}) or {}).items():
                 degrees.setdefault(joint, {}).update(actions)
-            settings = cls(torque_velocity=tv_settings, passive=passive, polynomial_degree=degrees, **section)
+            generic = {"torso": None, "wrist": None}
+            generic.update(section.pop("generic_torque_velocity", {}) or {})
+            settings = cls(torque_velocity=tv_settings, passive=passive, polynomial_degree=degrees,
+                           generic_torque_velocity=generic, **section)
         except TypeError as exc:
             raise ConfigError(f"torque settings: {exc}") from None
         for name, (lo, hi) in settings.torque_velocity.bounds.items():
