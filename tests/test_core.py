@@ -114,3 +114,13 @@ def test_cli_lists_every_stage():
                          check=True).stdout
     for command in ("fit-torque", "identify-bsip", "validate-invdyn", "solve", "sweep"):
         assert re.search(rf"\b{command}\b", out)
+
+
+def test_atomic_results_get_normal_permissions(tmp_path):
+    import os
+    import stat
+
+    path = write_json(tmp_path / "a.json", {"a": 1})
+    mask = os.umask(0)
+    os.umask(mask)
+    assert stat.S_IMODE(path.stat().st_mode) == 0o666 & ~mask

@@ -136,10 +136,10 @@ class ReportPdf:
     def _footer(self, fig) -> None:
         p = self.provenance
         left = f"handrim {p.package_version} · {p.stage} · {p.subject} · commit {p.git_commit[:12]}"
-        fig.text(0.02, 0.012, left, fontsize=6.5, color="0.35", ha="left", va="bottom")
-        fig.text(0.98, 0.012, f"page {self._page}", fontsize=6.5, color="0.35", ha="right", va="bottom")
-        if p.synthetic_input:
-            fig.text(0.5, 0.012, SYNTHETIC_BANNER, fontsize=7, color="#b00000", ha="center",
+        fig.text(0.02, 0.008, left, fontsize=6.5, color="0.35", ha="left", va="bottom")
+        fig.text(0.98, 0.008, f"page {self._page}", fontsize=6.5, color="0.35", ha="right", va="bottom")
+        if p.synthetic_input:  # on its own line above the provenance line: no overlap on portrait pages
+            fig.text(0.5, 0.026, SYNTHETIC_BANNER, fontsize=7, color="#b00000", ha="center",
                      va="bottom", fontweight="bold")
 
     def _provenance_page(self) -> None:
