@@ -128,3 +128,18 @@ def test_mesh_basics():
     assert m.node_positions().size == 1 + 4 * 3
     with pytest.raises(ValueError):
         Mesh((0.5, -0.5))
+
+
+@pytest.mark.parametrize("free_time", [False, True])
+def test_structured_assembly_matches_whole_graph(free_time):
+    """The per-interval derivative assembly gives IPOPT exactly what differentiating the whole
+    SX graph gives: same iterations, same optimum."""
+    ocp = wheel_ocp(free_time=free_time)
+    ocp.add_path("rate_limit", ocp["u"] * ocp["omega"], -1e9, 1e9, scale=1e3)  # exercises path rows
+    mesh = Mesh((0.1, 0.3, 0.2, 0.25, 0.15), 3)
+    a = Collocation(ocp, mesh, backend="structured").solve([INERTIA])
+    b = Collocation(ocp, mesh, backend="sx").solve([INERTIA])
+    assert a.success and b.success
+    assert a.iterations == b.iterations
+    np.testing.assert_allclose(a.w, b.w, rtol=1e-9, atol=1e-10)
+    assert a.objective == pytest.approx(b.objective, rel=1e-12)

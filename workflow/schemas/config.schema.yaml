@@ -183,4 +183,272 @@ properties:
               gamma: {type: number, exclusiveMinimum: 0, description: Curvature (1/A_f).}
               tau_r: {type: number, exclusiveMinimum: 1, description: Eccentric asymptote (max eccentric / isometric).}
               S: {type: number, exclusiveMinimum: 0, description: Eccentric/concentric slope ratio at zero velocity.}
+  predictive:
+    description: >-
+      Stage `predictive` — direct-collocation optimal control of the first push (SPEC §7). Shared
+      formulation and numerics, two scenario families (submaximal = thesis §5.2, max_effort =
+      thesis §5.3) and the scenarios themselves (Snakemake wildcard values). A scenario starts from
+      its family's block plus the shared keys and applies its own keys on top (objective,
+      actuators, bounds, mesh and limits are merged key by key).
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      degree:
+        description: Legendre–Gauss–Radau collocation points per mesh interval (3 = order-5 Radau IIA).
+        type: integer
+        minimum: 1
+        maximum: 9
+        default: 3
+      mesh:
+        description: Mesh refinement driven by per-interval re-integration error (see handrim.ocp.mesh).
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          initial_intervals:
+            description: Number of equal intervals of the first mesh.
+            type: integer
+            minimum: 2
+            default: 20
+          tolerance_rad:
+            description: Refinement stops when every interval's max joint-angle deviation from an independent re-integration is below this (rad).
+            type: number
+            exclusiveMinimum: 0
+            default: 1.0e-5
+          max_intervals:
+            description: Mesh budget — refinement never exceeds this many intervals.
+            type: integer
+            minimum: 2
+            default: 160
+          max_rounds:
+            description: Maximum number of solve/estimate/refine rounds.
+            type: integer
+            minimum: 1
+            default: 6
+          max_split:
+            description: An interval is cut into at most this many pieces per round.
+            type: integer
+            minimum: 2
+            default: 4
+      solver:
+        description: IPOPT settings (exact Hessian, MUMPS); keys other than those listed are passed to IPOPT unchanged.
+        type: object
+        default: {}
+        additionalProperties: true
+        properties:
+          tol:
+            description: IPOPT convergence tolerance (scaled NLP).
+            type: number
+            exclusiveMinimum: 0
+            default: 1.0e-8
+          constr_viol_tol:
+            description: IPOPT constraint-violation tolerance (scaled constraints; the closure is scaled by 1 cm).
+            type: number
+            exclusiveMinimum: 0
+            default: 1.0e-10
+          max_iter:
+            description: IPOPT iteration limit per solve.
+            type: integer
+            minimum: 1
+            default: 1000
+          mu_strategy:
+            description: IPOPT barrier-parameter update (adaptive or monotone).
+            type: string
+            enum: [adaptive, monotone]
+            default: adaptive
+      verification:
+        description: Independent re-integration of every solution (CVODES) and the `verified` criterion.
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          deviation_tol_rad:
+            description: verified requires the per-interval joint-angle deviation to be below this (rad).
+            type: number
+            exclusiveMinimum: 0
+            default: 1.0e-4
+          drift_tol_m:
+            description: verified requires the loop-closure residual at the nodes and along the whole-horizon re-integration to be below this (m).
+            type: number
+            exclusiveMinimum: 0
+            default: 1.0e-8
+          rtol:
+            description: CVODES relative tolerance.
+            type: number
+            exclusiveMinimum: 0
+            default: 1.0e-10
+          atol:
+            description: CVODES absolute tolerance (on the scaled states).
+            type: number
+            exclusiveMinimum: 0
+            default: 1.0e-10
+          energy_rel_tol:
+            description: Tolerance of the reported work-energy balance check (relative to the work done).
+            type: number
+            exclusiveMinimum: 0
+            default: 1.0e-3
+      objective:
+        description: >-
+          Cost weights: ∫ (torque_rate·uᵀu + hand_force·FᵀF + net_torque·Σ(τ/τiso)² + grip_moment·M²) dt
+          + final_time·t_f, with u in N·m/s, F in N, M in N·m. The thesis used torque_rate 1 and hand_force 10
+          (plus a final-time weight for maximum effort).
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          torque_rate: {description: "Weight of the squared activation-torque rates", type: number, minimum: 0, default: 1.0}
+          hand_force: {description: "Weight of the squared hand force (both components)", type: number, minimum: 0, default: 10.0}
+          net_torque: {description: "Weight of the squared net joint torques normalised by the isometric maxima (off in the thesis)", type: number, minimum: 0, default: 0.0}
+          grip_moment: {description: "Weight of the squared grip moment the rim transmits to the hand (optional penalty, off by default)", type: number, minimum: 0, default: 0.0}
+          final_time: {description: "Weight (per second) of the push time; set in the max_effort family", type: number, minimum: 0, default: 0.0}
+      actuators:
+        description: Actuator model per joint — generators (fitted torque generators, SPEC §2.7) or ideal (bounded torque, no velocity/angle scaling, no passive torque).
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          torso: {description: "Torso actuator model.", type: string, enum: [generators, ideal], default: generators}
+          shoulder: {description: "Shoulder actuator model.", type: string, enum: [generators, ideal], default: generators}
+          elbow: {description: "Elbow actuator model.", type: string, enum: [generators, ideal], default: generators}
+          wrist: {description: "Wrist actuator model.", type: string, enum: [generators, ideal], default: generators}
+      switch_width_nm:
+        description: Width ε (N·m) of the smooth flexor/extensor blend s = ½(1 + tanh(τact/ε)).
+        type: number
+        exclusiveMinimum: 0
+        default: 0.5
+      floor_smoothing:
+        description: Smoothing δ of the zero floors of τV and τA, smax(x) = ½(x + √(x² + δ²)).
+        type: number
+        exclusiveMinimum: 0
+        default: 0.01
+      bounds:
+        description: State and control bounds (Table 5.1 of the thesis). Activation-torque bounds default to the isometric maxima of params.json (wrist — the scenario's wrist_torque_nm).
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          angle_deg:
+            description: Joint-angle bounds [lower, upper] in degrees (the wheel's follow from the scenario's arc).
+            type: object
+            additionalProperties: {type: array, items: {type: number}, minItems: 2, maxItems: 2}
+            default: {torso: [0, 90], shoulder: [-90, 90], elbow: [0, 180]}
+          joint_speed_deg_s:
+            description: Bound on |q̇| of torso, shoulder and elbow (deg/s).
+            type: number
+            exclusiveMinimum: 0
+            default: 3440
+          wheel_speed_deg_s:
+            description: Bound on the wheel's |q̇| (deg/s).
+            type: number
+            exclusiveMinimum: 0
+            default: 10000
+          torque_rate_nm_s:
+            description: Bound on |τ̇act| per joint (N·m/s).
+            type: object
+            additionalProperties: {type: number, exclusiveMinimum: 0}
+            default: {torso: 3200, shoulder: 3200, elbow: 1800, wrist: 1800}
+          activation_nm:
+            description: Optional overrides of the activation-torque bounds, joint → [lower, upper] N·m.
+            type: object
+            additionalProperties: {type: array, items: {type: number}, minItems: 2, maxItems: 2}
+            default: {}
+      limits:
+        description: Optional limits beyond the thesis formulation (off by default).
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          normal_hand_force_n:
+            description: Bound on |normal hand force| (N) at every collocation point; null = no bound.
+            type: [number, "null"]
+            default: null
+      scaling:
+        description: Typical magnitudes used to scale the NLP to O(1) (objective, speed rad/s, acceleration rad/s², force N, dynamics residual N·m, closure m).
+        type: object
+        default: {}
+        additionalProperties: {type: number, exclusiveMinimum: 0}
+      time_weight_check_factor:
+        description: Max-effort scenarios are re-solved (warm) with the final-time weight multiplied by this factor; the change in push time is reported (SPEC §7 asks for < 1 ms). 0 disables the check.
+        type: number
+        minimum: 0
+        default: 10
+      submaximal:
+        description: Family of the thesis's simulations A and B (§5.2) — fixed push time and wheel arc.
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          final_time_s: {description: "Fixed push time (s) — the measured push duration.", type: number, exclusiveMinimum: 0, default: 0.342}
+          torso_start_deg: {description: "Initial torso angle (deg).", type: number, default: 36.1}
+          wheel_start_deg: {description: "Initial wheel angle (deg).", type: number, default: -1.78}
+          wheel_end_deg: {description: "Final wheel angle (deg), fixed.", type: number, default: -76.8}
+          wheel_bounds_deg: {description: "Wheel-angle bounds [lower, upper] (deg).", type: array, items: {type: number}, minItems: 2, maxItems: 2, default: [-77.3, 1.78]}
+          wrist_torque_nm: {description: "Default wrist activation bound ±(N·m).", type: number, exclusiveMinimum: 0, default: 40}
+          fallback_wheel_speed_rad_s: {description: "Initial wheel speed (rad/s) used for initial_wheel_speed = reference while no reference push is available (SPEC §6).", type: number, default: -2.6}
+          compare_reference: {description: "Compare with the reference push (RMSDs) when it is available.", type: boolean, default: true}
+      max_effort:
+        description: Family of the thesis's seat-position simulations (§5.3) — free push time with a time cost, an arc either side of top dead centre.
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          final_time_bounds_s: {description: "Bounds of the free push time (s).", type: array, items: {type: number}, minItems: 2, maxItems: 2, default: [0.05, 1.0]}
+          objective:
+            description: Objective overrides of the family (the final-time weight).
+            type: object
+            additionalProperties: {type: number, minimum: 0}
+            default: {final_time: 1.0e+9}
+          torso_start_deg: {description: "Initial torso angle (deg).", type: number, default: 5.0}
+          contact_start_deg: {description: "Hand contact at push start, degrees forward of top dead centre (negative = behind).", type: number, default: -10.0}
+          contact_end_deg: {description: "Hand contact at push end, degrees forward of top dead centre.", type: number, default: 70.0}
+          wheel_margin_deg: {description: "Wheel-angle bounds extend this far beyond the arc (deg).", type: number, minimum: 0, default: 0.5}
+          final_torso_speed_max_rad_s: {description: "Bound on the final |torso speed| (rad/s).", type: [number, "null"], default: 1.0}
+          shoulder_displacement_min_deg: {description: "Minimum shoulder-angle increase over the push (deg).", type: [number, "null"], default: 25.0}
+          wrist_torque_nm: {description: "Wrist activation bound ±(N·m).", type: number, exclusiveMinimum: 0, default: 40}
+          compare_reference: {description: "Compare with the reference push (not meaningful for these arcs).", type: boolean, default: false}
+      scenarios:
+        description: Scenario name (a Snakemake wildcard value) → settings. kind selects the family; other keys override it.
+        type: object
+        additionalProperties:
+          type: object
+          additionalProperties: false
+          required: [kind]
+          properties:
+            kind: {description: "Scenario family.", type: string, enum: [submaximal, max_effort]}
+            label: {description: "Label in plots and tables.", type: string}
+            seat_offset_cm: {description: "Seat (hip) offset [dx, dy] from the session's hip position (cm).", type: array, items: {type: number}, minItems: 2, maxItems: 2}
+            thesis_seat: {description: "Name of the thesis's Table 5.2 row this scenario corresponds to (comparison only).", type: string}
+            initial_wheel_speed: {description: "\"rest, reference (the reference push's initial wheel speed) or a number in rad/s.\"", type: [string, number]}
+            wrist_torque_nm: {description: "Wrist activation bound ±(N·m).", type: number, exclusiveMinimum: 0}
+            final_time_s: {description: "Fixed push time (submaximal).", type: number, exclusiveMinimum: 0}
+            torso_start_deg: {description: "Initial torso angle (deg).", type: number}
+            wheel_start_deg: {description: "Initial wheel angle (deg, submaximal).", type: number}
+            wheel_end_deg: {description: "Final wheel angle (deg, submaximal).", type: number}
+            wheel_bounds_deg: {description: "Wheel-angle bounds (deg, submaximal).", type: array, items: {type: number}, minItems: 2, maxItems: 2}
+            contact_start_deg: {description: "Arc start about top dead centre (deg, max_effort).", type: number}
+            contact_end_deg: {description: "Arc end about top dead centre (deg, max_effort).", type: number}
+            compare_reference: {description: "Compare with the reference push.", type: boolean}
+            objective: {description: "Objective-weight overrides.", type: object}
+            actuators: {description: "Actuator-model overrides per joint.", type: object}
+            bounds: {description: "Bound overrides.", type: object}
+            limits: {description: "Optional-limit overrides.", type: object}
+            mesh: {description: "Mesh overrides.", type: object}
+        default:
+          A: {kind: submaximal, label: "A (from rest)", initial_wheel_speed: rest, wrist_torque_nm: 80}
+          B: {kind: submaximal, label: "B (rolling start)", initial_wheel_speed: reference, wrist_torque_nm: 20}
+          neutral: {kind: max_effort, label: Neutral, seat_offset_cm: [0, 0], thesis_seat: Neutral}
+          y-5: {kind: max_effort, label: "Y -5 cm", seat_offset_cm: [0, -5], thesis_seat: "Y: -5"}
+          y-10: {kind: max_effort, label: "Y -10 cm", seat_offset_cm: [0, -10], thesis_seat: "Y: -10"}
+          x+10: {kind: max_effort, label: "X +10 cm", seat_offset_cm: [10, 0], thesis_seat: "X: +10"}
+          x-10: {kind: max_effort, label: "X -10 cm", seat_offset_cm: [-10, 0], thesis_seat: "X: -10"}
+      seat_table_scenarios:
+        description: Scenarios (max_effort) that form the seat table (Table 5.2 analogue), in order.
+        type: array
+        items: {type: string}
+        default: [neutral, y-5, y-10, x+10, x-10]
+      reference_push:
+        description: Path of the reference push table (planar angles, torques, hand forces; columns in handrim.predictive.inputs), with {results} and {subject} placeholders; empty = no comparison.
+        type: string
+        default: "{results}/{subject}/invdyn/reference_push_2d.csv"
 required: [subjects]

@@ -206,7 +206,8 @@ class OCPSolution:
 class Collocation:
     """An LGR transcription of ``ocp`` on ``mesh``; build once, :meth:`solve` many times."""
 
-    def __init__(self, ocp: OCP, mesh: Mesh, options: SolverOptions | dict | None = None):
+    def __init__(self, ocp: OCP, mesh: Mesh, options: SolverOptions | dict | None = None,
+                 backend: str = "structured"):
         t_start = time.perf_counter()
         self.ocp = ocp
         self.mesh = mesh
@@ -220,43 +221,20 @@ class Collocation:
         xs, us, zs = ocp.x_scale, ocp.u_scale, ocp.z_scale
         free_tf = ocp.free_final_time
 
-        X0 = ca.SX.sym("X0", nx)
-        XC = ca.SX.sym("XC", nx, N * d)
-        UC = ca.SX.sym("UC", nu, N * d)
-        ZC = ca.SX.sym("ZC", nz, N * d)
-        TF = ca.SX.sym("TF") if free_tf else None
-        P = ca.SX.sym("P", npar)
-        tf = TF * ocp.tf_scale if free_tf else ca.SX(ocp.tf_bounds[0])
-
-        X0r = X0 * xs
-        XR = ca.diag(xs) @ XC if nx else XC
-        UR = ca.diag(us) @ UC if nu else UC
-        ZR = ca.diag(zs) @ ZC if nz else ZC
-        dyn = fun["dynamics"].map(N * d)
-        XDOT, ALG, PATH, L = dyn(XR, UR, ZR, ca.repmat(P, 1, N * d))
-        frac = np.asarray(mesh.fractions)
-        XS = ca.horzcat(X0r, XR)
-        defects = []
-        for k in range(N):
-            Zk = XS[:, k * d: k * d + d + 1]
-            defects.append((Zk @ C - tf * frac[k] * XDOT[:, k * d:(k + 1) * d]) / ca.repmat(xs, 1, d))
-        DEF = ca.horzcat(*defects)
-        g_blocks = [DEF]
-        if ALG.numel():
-            g_blocks.append(ALG / ca.repmat(ocp.alg_scale, 1, N * d))
+        self.backend = backend
+        nv = nx + nu + nz
+        self.n_variables = nx + N * d * nv + (1 if free_tf else 0)
+        if backend == "structured":
+            from handrim.ocp.structured import build_structured_nlp
+            self._nlp, self._derivatives = build_structured_nlp(ocp, mesh, self.n_variables)
+        elif backend == "sx":
+            self._nlp, self._derivatives = self._build_sx(ocp, mesh, C, B), {}
+        else:
+            raise ValueError(f"unknown backend {backend!r} (structured or sx)")
+        self.n_constraints = int(self._nlp["g"].numel())
+        na = int(ocp.alg.numel())
         plb, pub, pscale = ocp.path_bounds()
-        if PATH.numel():
-            g_blocks.append(PATH / ca.repmat(pscale, 1, N * d))
-        G_points = ca.vec(ca.vertcat(*g_blocks))
-        bnd, E = fun["boundary"](X0r, XR[:, -1], tf, P)
         blb, bub, bscale = ocp.boundary_bounds()
-        g = ca.vertcat(G_points, bnd / bscale) if bnd.numel() else G_points
-        weights = np.concatenate([frac[k] * B for k in range(N)])
-        J = (tf * ca.dot(L.T, weights) + E) / ocp.objective_scale
-
-        w = ca.vertcat(X0, ca.vec(ca.vertcat(XC, UC, ZC)), *( [TF] if free_tf else []))
-        self.n_variables = int(w.numel())
-        self.n_constraints = int(g.numel())
 
         # bounds of the scaled variables
         xlb, xub = ocp.x_bounds.lb / xs, ocp.x_bounds.ub / xs
@@ -279,21 +257,61 @@ class Collocation:
         if np.any(self.lbw > self.ubw):
             bad = np.where(self.lbw > self.ubw)[0][:5]
             raise ValueError(f"inconsistent variable bounds at NLP indices {bad.tolist()}")
-        na = int(ALG.numel() // (N * d)) if N * d else 0
         pt_lb = np.concatenate([np.zeros(nx), np.zeros(na), plb / pscale if plb.size else np.zeros(0)])
         pt_ub = np.concatenate([np.zeros(nx), np.zeros(na), pub / pscale if pub.size else np.zeros(0)])
         self.lbg = np.concatenate([np.tile(pt_lb, N * d), blb / bscale if blb.size else np.zeros(0)])
         self.ubg = np.concatenate([np.tile(pt_ub, N * d), bub / bscale if bub.size else np.zeros(0)])
 
-        self._nlp = {"x": w, "p": P, "f": J, "g": g}
         self._solvers: dict[bool, ca.Function] = {}
         self._solver(warm=False)
         self.build_time = time.perf_counter() - t_start
 
+    @staticmethod
+    def _build_sx(ocp: OCP, mesh: Mesh, C: np.ndarray, B: np.ndarray) -> dict:
+        """The whole NLP as one SX graph (IPOPT's derivatives generated from it by CasADi)."""
+        fun = ocp.functions()
+        nx, nu, nz, npar = ocp.nx, ocp.nu, ocp.nz, ocp.np
+        d, N = mesh.degree, mesh.n_intervals
+        xs, us, zs = ocp.x_scale, ocp.u_scale, ocp.z_scale
+        free_tf = ocp.free_final_time
+        X0 = ca.SX.sym("X0", nx)
+        XC = ca.SX.sym("XC", nx, N * d)
+        UC = ca.SX.sym("UC", nu, N * d)
+        ZC = ca.SX.sym("ZC", nz, N * d)
+        TF = ca.SX.sym("TF") if free_tf else None
+        P = ca.SX.sym("P", npar)
+        tf = TF * ocp.tf_scale if free_tf else ca.SX(ocp.tf_bounds[0])
+        X0r = X0 * xs
+        XR = ca.diag(xs) @ XC if nx else XC
+        UR = ca.diag(us) @ UC if nu else UC
+        ZR = ca.diag(zs) @ ZC if nz else ZC
+        XDOT, ALG, PATH, L = fun["dynamics"].map(N * d)(XR, UR, ZR, ca.repmat(P, 1, N * d))
+        frac = np.asarray(mesh.fractions)
+        XS = ca.horzcat(X0r, XR)
+        defects = []
+        for k in range(N):
+            Zk = XS[:, k * d: k * d + d + 1]
+            defects.append((Zk @ C - tf * frac[k] * XDOT[:, k * d:(k + 1) * d]) / ca.repmat(xs, 1, d))
+        g_blocks = [ca.horzcat(*defects)]
+        if ALG.numel():
+            g_blocks.append(ALG / ca.repmat(ocp.alg_scale, 1, N * d))
+        _plb, _pub, pscale = ocp.path_bounds()
+        if PATH.numel():
+            g_blocks.append(PATH / ca.repmat(pscale, 1, N * d))
+        G_points = ca.vec(ca.vertcat(*g_blocks))
+        bnd, E = fun["boundary"](X0r, XR[:, -1], tf, P)
+        _blb, _bub, bscale = ocp.boundary_bounds()
+        g = ca.vertcat(G_points, bnd / bscale) if bnd.numel() else G_points
+        weights = np.concatenate([frac[k] * B for k in range(N)])
+        J = (tf * ca.dot(L.T, weights) + E) / ocp.objective_scale
+        w = ca.vertcat(X0, ca.vec(ca.vertcat(XC, UC, ZC)), *([TF] if free_tf else []))
+        return {"x": w, "p": P, "f": J, "g": g}
+
     # -- solvers ---------------------------------------------------------------------------
     def _solver(self, warm: bool) -> ca.Function:
         if warm not in self._solvers:
-            opts = {"ipopt": self.options.ipopt(warm), "print_time": False, "error_on_fail": False}
+            opts = {"ipopt": self.options.ipopt(warm), "print_time": False, "error_on_fail": False,
+                    **self._derivatives}
             self._solvers[warm] = ca.nlpsol("ocp_warm" if warm else "ocp", "ipopt", self._nlp, opts)
         return self._solvers[warm]
 
@@ -360,9 +378,17 @@ class Collocation:
         return np.clip(w, self.lbw, self.ubw)
 
     # -- solve -------------------------------------------------------------------------------
-    def solve(self, p=None, guess=None, warm: OCPSolution | None = None) -> OCPSolution:
-        """Solve for parameters ``p``. ``warm`` (a solution on the same mesh) warm-starts primal
-        and dual values; otherwise ``guess`` initialises the primal values only."""
+    def solve(self, p=None, guess=None, warm: OCPSolution | None = None,
+              warm_primal: bool = False) -> OCPSolution:
+        """Solve for parameters ``p``.
+
+        ``warm`` (a solution on the same mesh) warm-starts primal and dual values (IPOPT's
+        ``warm_start_init_point`` with small bound pushes). Otherwise ``guess`` (``None``, a
+        :class:`Guess` or a solution on any mesh, interpolated) initialises the primal values;
+        with ``warm_primal`` the interpolated point is kept as it is (warm-start options, zero
+        duals) — the right choice after mesh refinement, where the guess is already optimal
+        up to discretisation error. A failed primal warm start is retried cold.
+        """
         ocp = self.ocp
         p = np.zeros(ocp.np) if p is None else np.asarray(p, float).reshape(-1)
         use_warm = warm is not None and warm.w.size == self.n_variables and warm.mesh == self.mesh
@@ -371,7 +397,18 @@ class Collocation:
             args.update(x0=np.clip(warm.w, self.lbw, self.ubw), lam_x0=warm.lam_x, lam_g0=warm.lam_g)
         else:
             args["x0"] = self.guess_from(warm if warm is not None else guess)
-        solver = self._solver(warm=use_warm)
+            if warm_primal and isinstance(warm if warm is not None else guess, OCPSolution):
+                first = self._run(self._solver(warm=True), args, p, warm_started=True)
+                if first.success:
+                    return first
+                retry = self._run(self._solver(warm=False), args, p, warm_started=False)
+                retry.solve_time += first.solve_time
+                retry.iterations += max(first.iterations, 0)
+                return retry
+        return self._run(self._solver(warm=use_warm), args, p, warm_started=use_warm)
+
+    def _run(self, solver: ca.Function, args: dict, p: np.ndarray, warm_started: bool) -> OCPSolution:
+        ocp = self.ocp
         t0 = time.perf_counter()
         try:
             res = solver(**args)
@@ -393,7 +430,7 @@ class Collocation:
                            objective=objective, solve_time=elapsed, mesh=self.mesh, tf=tf, p=p.copy(),
                            t=self.node_times(tf), X=X, U=U, Z=Z, w=w, lam_x=lam_x, lam_g=lam_g,
                            state_names=list(ocp.state_names), control_names=list(ocp.control_names),
-                           algebraic_names=list(ocp.algebraic_names), warm_started=use_warm)
+                           algebraic_names=list(ocp.algebraic_names), warm_started=warm_started)
 
 
 def with_status(solution: OCPSolution, status: str, reason: str) -> OCPSolution:

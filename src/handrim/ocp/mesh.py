@@ -151,7 +151,7 @@ def refine(make_transcription: Callable[[Mesh], object], mesh: Mesh, p, guess,
         t0 = time.perf_counter()
         transcription = make_transcription(mesh)
         build = time.perf_counter() - t0
-        solution = transcription.solve(p, guess)
+        solution = transcription.solve(p, guess, warm_primal=rnd > 1)
         t1 = time.perf_counter()
         errors = interval_errors(solution) if solution.success else None
         err_time = time.perf_counter() - t1

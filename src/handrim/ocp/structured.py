@@ -1,0 +1,182 @@
+"""Structure-exploiting NLP assembly: derivatives per mesh interval, mapped and assembled in MX.
+
+A Radau transcription is a repetition of one *interval* pattern. Instead of differentiating the
+whole NLP graph (cost linear in the mesh size, paid again for every mesh of a refinement), the
+interval's constraint/cost function and its exact first and second derivatives are generated
+once per problem (small SX functions), evaluated over all intervals with ``Function.map`` and
+assembled with constant sparse selection matrices:
+
+    g  = vec(G_k)                                  J  = blockdiag(∂G_k/∂v_k) · S
+    f  = Σ L_k + E                                 ∇f = Sᵀ vec(∇L_k) + S_bᵀ ∇E
+    ∇²ℒ = Sᵀ blockdiag(∇²(σ L_k + μ_kᵀ G_k)) S + S_bᵀ ∇²(σ E + μ_bᵀ g_b) S_b
+
+where ``v_k = S_k w`` are the interval's local variables (its start state, its collocation-point
+states/controls/algebraics and, for a free final time, ``tf``). The blocks come out of the map
+already in block-diagonal nonzero order, so the assembly is a sparsity reinterpretation and two
+sparse products. The result is handed to IPOPT as custom ``jac_g``/``grad_f``/``hess_lag``
+functions: exact, identical to differentiating the full graph (tested against the plain SX
+assembly), built in a fraction of a second for any mesh, and shared by the cold and warm solvers.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from handrim.ocp.problem import OCP
+
+
+@dataclass
+class IntervalFunctions:
+    F: ca.Function      # (v, tfc, frac, p) -> (G, L)
+    JG: ca.Function     # (v, tfc, frac, p) -> dG/dv
+    gradL: ca.Function  # (v, tfc, frac, p) -> dL/dv
+    H: ca.Function      # (v, tfc, frac, p, sigma, mu) -> d²(σL + μᵀG)/dv²
+    Fb: ca.Function     # (vb, tfc, p) -> (gb, E)
+    Jb: ca.Function
+    gradE: ca.Function
+    Hb: ca.Function
+    n_local: int
+    n_g: int
+    n_boundary_local: int
+
+
+def interval_functions(ocp: OCP, degree: int) -> IntervalFunctions:
+    """Per-interval functions and derivatives of ``ocp`` at collocation degree ``degree`` (cached)."""
+    cache = ocp.__dict__.setdefault("_interval_cache", {})
+    key = (degree, ocp.free_final_time)
+    if key in cache and cache[key][0] is ocp._functions:
+        return cache[key][1]
+    fun = ocp.functions()
+    nx, nu, nz, npar = ocp.nx, ocp.nu, ocp.nz, ocp.np
+    d = degree
+    tau = ca.collocation_points(d, "radau")
+    C, _D, B = ca.collocation_coeff(tau)
+    C, B = np.array(C), np.array(B).ravel()
+    xs, us, zs = ocp.x_scale, ocp.u_scale, ocp.z_scale
+    nv = nx + nu + nz
+    free = ocp.free_final_time
+
+    X0 = ca.SX.sym("X0", nx)
+    V = ca.SX.sym("V", nv * d)
+    TFv = ca.SX.sym("TF")
+    tfc = ca.SX.sym("tfc")
+    frac = ca.SX.sym("frac")
+    P = ca.SX.sym("P", npar)
+    TF = TFv if free else tfc
+    tf = TF * ocp.tf_scale
+    h = tf * frac
+    pts = ca.reshape(V, nv, d)
+    XR = ca.diag(xs) @ pts[:nx, :] if nx else pts[:nx, :]
+    UR = ca.diag(us) @ pts[nx:nx + nu, :] if nu else pts[nx:nx + nu, :]
+    ZR = ca.diag(zs) @ pts[nx + nu:, :] if nz else pts[nx + nu:, :]
+    XDOT, ALG, PATH, L = fun["dynamics"].map(d)(XR, UR, ZR, ca.repmat(P, 1, d))
+    Zk = ca.horzcat(X0 * xs, XR)
+    blocks = [(Zk @ C - h * XDOT) / ca.repmat(xs, 1, d)]
+    if ALG.numel():
+        blocks.append(ALG / ca.repmat(ocp.alg_scale, 1, d))
+    _plb, _pub, pscale = ocp.path_bounds()
+    if PATH.numel():
+        blocks.append(PATH / ca.repmat(pscale, 1, d))
+    G = ca.vec(ca.vertcat(*blocks))
+    Lk = h * ca.dot(L.T, B) / ocp.objective_scale
+    v = ca.vertcat(X0, V, TFv) if free else ca.vertcat(X0, V)
+    ins = [v, tfc, frac, P]
+    names = ["v", "tfc", "frac", "p"]
+    sigma = ca.SX.sym("sigma")
+    mu = ca.SX.sym("mu", G.numel())
+    lag = sigma * Lk + ca.dot(mu, G)
+    Hk, _ = ca.hessian(lag, v)
+    F = ca.Function("interval", ins, [G, Lk], names, ["G", "L"])
+    JG = ca.Function("interval_jac", ins, [ca.jacobian(G, v)], names, ["JG"])
+    gL = ca.Function("interval_grad", ins, [ca.gradient(Lk, v)], names, ["gL"])
+    H = ca.Function("interval_hess", ins + [sigma, mu], [Hk], names + ["sigma", "mu"], ["H"])
+
+    # boundary: start state, end state (the last collocation state), final time
+    x0 = ca.SX.sym("x0", nx)
+    xf = ca.SX.sym("xf", nx)
+    vb = ca.vertcat(x0, xf, TFv) if free else ca.vertcat(x0, xf)
+    bnd, E = fun["boundary"](x0 * xs, xf * xs, tf, P)
+    _blb, _bub, bscale = ocp.boundary_bounds()
+    gb = bnd / bscale if bnd.numel() else ca.SX(0, 1)
+    Eb = E / ocp.objective_scale
+    mub = ca.SX.sym("mub", gb.numel())
+    Hbk, _ = ca.hessian(sigma * Eb + ca.dot(mub, gb), vb)
+    bins = [vb, tfc, P]
+    Fb = ca.Function("boundary_s", bins, [gb, Eb])
+    Jb = ca.Function("boundary_jac", bins, [ca.jacobian(gb, vb)])
+    gE = ca.Function("boundary_grad", bins, [ca.gradient(Eb, vb)])
+    Hb = ca.Function("boundary_hess", bins + [sigma, mub], [Hbk])
+    out = IntervalFunctions(F, JG, gL, H, Fb, Jb, gE, Hb, int(v.numel()), int(G.numel()), int(vb.numel()))
+    cache[key] = (ocp._functions, out)
+    return out
+
+
+def _selection(rows: list[np.ndarray], ncols: int) -> ca.DM:
+    """Sparse 0/1 matrix picking ``w[idx]`` for the concatenated index lists."""
+    idx = np.concatenate(rows).astype(np.int64)
+    sp = ca.Sparsity.triplet(int(idx.size), int(ncols), list(range(idx.size)), idx.tolist())
+    return ca.DM(sp, 1.0)
+
+
+def _blockdiag(sp: ca.Sparsity, n: int) -> ca.Sparsity:
+    return ca.diagcat(*([ca.DM(sp, 1.0)] * n)).sparsity()
+
+
+def build_structured_nlp(ocp: OCP, mesh, n_variables: int) -> tuple[dict, dict]:
+    """MX NLP ``{x, p, f, g}`` and the custom derivative functions for ``nlpsol`` options."""
+    nx, nu, nz, npar = ocp.nx, ocp.nu, ocp.nz, ocp.np
+    d, N = mesh.degree, mesh.n_intervals
+    nv = nx + nu + nz
+    free = ocp.free_final_time
+    fns = interval_functions(ocp, d)
+    tfc = float(ocp.tf_bounds[0] / ocp.tf_scale)
+    frac = ca.DM(np.asarray(mesh.fractions)).T
+    tf_idx = np.array([n_variables - 1]) if free else np.zeros(0, dtype=int)
+
+    rows = []
+    for k in range(N):
+        start = np.arange(nx) if k == 0 else nx + (k * d - 1) * nv + np.arange(nx)
+        body = nx + k * d * nv + np.arange(d * nv)
+        rows.append(np.concatenate([start, body, tf_idx]))
+    S = _selection(rows, n_variables)
+    last = nx + (N * d - 1) * nv + np.arange(nx)
+    Sb = _selection([np.arange(nx), last, tf_idx], n_variables)
+
+    w = ca.MX.sym("w", n_variables)
+    p = ca.MX.sym("p", npar)
+    nloc = fns.n_local
+    Vloc = ca.reshape(ca.mtimes(S, w), nloc, N)
+    Pm = ca.repmat(p, 1, N)
+    Fm = fns.F.map(N)
+    G_all, L_all = Fm(Vloc, tfc, frac, Pm)
+    vb = ca.mtimes(Sb, w)
+    gb, E = fns.Fb(vb, tfc, p)
+    g = ca.vertcat(ca.vec(G_all), gb)
+    f = ca.sum2(L_all) + E
+    nlp = {"x": w, "p": p, "f": f, "g": g}
+
+    # Jacobian of g
+    JGm = fns.JG.map(N)(Vloc, tfc, frac, Pm)
+    J_bd = ca.sparsity_cast(JGm, _blockdiag(fns.JG.sparsity_out(0), N))
+    J = ca.vertcat(ca.mtimes(J_bd, S), ca.mtimes(fns.Jb(vb, tfc, p), Sb))
+    jac_g = ca.Function("nlp_jac_g", [w, p], [g, J], ["x", "p"], ["g", "jac_g_x"])
+    # gradient of f
+    gLm = fns.gradL.map(N)(Vloc, tfc, frac, Pm)
+    grad = ca.mtimes(S.T, ca.vec(gLm)) + ca.mtimes(Sb.T, fns.gradE(vb, tfc, p))
+    grad_f = ca.Function("nlp_grad_f", [w, p], [f, grad], ["x", "p"], ["f", "grad_f_x"])
+    # Hessian of the Lagrangian (upper triangle)
+    lam_f = ca.MX.sym("lam_f")
+    lam_g = ca.MX.sym("lam_g", g.numel())
+    ng = fns.n_g
+    mu = ca.reshape(lam_g[: N * ng], ng, N)
+    mub = lam_g[N * ng:]
+    Hm = fns.H.map(N)(Vloc, tfc, frac, Pm, ca.repmat(lam_f, 1, N), mu)
+    H_bd = ca.sparsity_cast(Hm, _blockdiag(fns.H.sparsity_out(0), N))
+    Hb = fns.Hb(vb, tfc, p, lam_f, mub)
+    Hfull = ca.mtimes(ca.mtimes(S.T, H_bd), S) + ca.mtimes(ca.mtimes(Sb.T, Hb), Sb)
+    hess = ca.Function("nlp_hess_l", [w, p, lam_f, lam_g], [ca.triu(Hfull)],
+                       ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])
+    return nlp, {"jac_g": jac_g, "grad_f": grad_f, "hess_lag": hess}

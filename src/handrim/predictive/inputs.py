@@ -1,0 +1,134 @@
+"""Readers of the predictive stage's inputs that no other package provides.
+
+* ``results/{subject}/bsip/bsip_2d.csv`` — identified planar BSIPs of the ``bsip`` stage: rows
+  ``upper_arm`` and ``forearm`` (column ``segment``), columns ``length_m, com_m, mass_kg,
+  inertia_kgm2`` and optional ``*_stderr`` twins.
+* the reference (``experimental``) push as a planar time table, for the A/B comparisons and the
+  initial wheel speed of scenario B. Recognised columns (any subset, ``time_s`` required):
+  ``q_torso_deg, q_shoulder_deg, q_elbow_deg, q_wrist_deg, q_wheel_deg``, ``qd_wheel_rad_s``
+  (else the speed is differentiated from ``q_wheel_deg``), ``tau_shoulder_nm, tau_elbow_nm,
+  tau_wrist_nm`` (net joint torques, flexion positive), ``force_tangential_n, force_normal_n``
+  (hand on rim, rim frame) and ``chair_speed_m_s``.
+
+Malformed files raise :class:`~handrim.errors.InputError` naming the file, line and problem.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from handrim.errors import InputError
+from handrim.models.parameters import Segment2D
+
+BSIP2D_SEGMENTS = ("upper_arm", "forearm")
+BSIP2D_COLUMNS = ("length_m", "com_m", "mass_kg", "inertia_kgm2")
+
+REFERENCE_COLUMNS = ("q_torso_deg", "q_shoulder_deg", "q_elbow_deg", "q_wrist_deg", "q_wheel_deg",
+                     "qd_wheel_rad_s", "tau_shoulder_nm", "tau_elbow_nm", "tau_wrist_nm",
+                     "force_tangential_n", "force_normal_n", "chair_speed_m_s")
+
+
+def read_bsip_2d(path: str | Path) -> tuple[dict[str, Segment2D], dict[str, dict[str, float]]]:
+    """``({segment: Segment2D}, {segment: {column: stderr}})`` from ``bsip_2d.csv``."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise InputError(path, f"cannot read identified BSIP file ({exc.strerror or exc})") from None
+    reader = list(csv.reader(text.splitlines()))
+    if not reader:
+        raise InputError(path, "file is empty", 1)
+    header = [h.strip() for h in reader[0]]
+    key = "segment" if "segment" in header else header[0]
+    missing = [c for c in BSIP2D_COLUMNS if c not in header]
+    if missing:
+        raise InputError(path, f"missing column(s) {', '.join(missing)} (header: {','.join(header)})", 1)
+    segs: dict[str, Segment2D] = {}
+    errs: dict[str, dict[str, float]] = {}
+    for line, row in enumerate(reader[1:], start=2):
+        if not row or all(not c.strip() for c in row):
+            continue
+        if len(row) != len(header):
+            raise InputError(path, f"expected {len(header)} fields, got {len(row)}", line)
+        rec = dict(zip(header, (c.strip() for c in row)))
+        name = rec[key]
+        if name not in BSIP2D_SEGMENTS:
+            continue
+        vals = []
+        for col in BSIP2D_COLUMNS:
+            try:
+                v = float(rec[col])
+            except ValueError:
+                raise InputError(path, f"{name}.{col}: {rec[col]!r} is not a number", line) from None
+            if not math.isfinite(v) or v < 0 or (col in ("length_m", "mass_kg") and v <= 0):
+                raise InputError(path, f"{name}.{col} = {rec[col]} is not a valid positive value", line)
+            vals.append(v)
+        segs[name] = Segment2D(*vals)
+        errs[name] = {c: float(rec[f"{c}_stderr"]) for c in BSIP2D_COLUMNS
+                      if f"{c}_stderr" in rec and rec[f"{c}_stderr"] not in ("", "nan", "NaN")}
+    absent = [s for s in BSIP2D_SEGMENTS if s not in segs]
+    if absent:
+        raise InputError(path, f"missing segment row(s): {', '.join(absent)}", len(reader) + 1)
+    return segs, errs
+
+
+@dataclass
+class ReferencePush:
+    """The reference push on its own time base (t = 0 at push start); SI inside."""
+
+    path: Path
+    t: np.ndarray
+    columns: dict[str, np.ndarray] = field(default_factory=dict)
+
+    @property
+    def duration(self) -> float:
+        return float(self.t[-1] - self.t[0])
+
+    def has(self, name: str) -> bool:
+        return name in self.columns
+
+    def initial_wheel_speed(self) -> float:
+        """Wheel angular velocity at push start (rad/s; negative = rolling forward)."""
+        if "qd_wheel_rad_s" in self.columns:
+            return float(self.columns["qd_wheel_rad_s"][0])
+        if "q_wheel_deg" in self.columns and self.t.size >= 3:
+            q = np.radians(self.columns["q_wheel_deg"])
+            n = min(5, self.t.size)
+            slope = np.polyfit(self.t[:n] - self.t[0], q[:n], 2)[1]  # derivative of a quadratic at t0
+            return float(slope)
+        raise InputError(self.path, "reference push has neither qd_wheel_rad_s nor q_wheel_deg")
+
+
+def read_reference_push(path: str | Path) -> ReferencePush:
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise InputError(path, f"cannot read reference push ({exc.strerror or exc})") from None
+    rows = list(csv.reader(line for line in text.splitlines() if line and not line.startswith("#")))
+    if not rows:
+        raise InputError(path, "file is empty", 1)
+    header = [h.strip() for h in rows[0]]
+    if "time_s" not in header:
+        raise InputError(path, "column time_s is required", 1)
+    data = []
+    for line, row in enumerate(rows[1:], start=2):
+        if len(row) != len(header):
+            raise InputError(path, f"expected {len(header)} fields, got {len(row)}", line)
+        try:
+            data.append([float(c) if c.strip() else math.nan for c in row])
+        except ValueError:
+            raise InputError(path, "non-numeric value", line) from None
+    if len(data) < 3:
+        raise InputError(path, "fewer than 3 samples", len(rows))
+    arr = np.asarray(data, dtype=float)
+    t = arr[:, header.index("time_s")]
+    if np.any(np.diff(t) <= 0):
+        raise InputError(path, "time_s must increase strictly")
+    cols = {c: arr[:, header.index(c)] for c in REFERENCE_COLUMNS if c in header}
+    return ReferencePush(path, t - t[0], cols)

@@ -1,0 +1,350 @@
+"""The optimal control problem of the first push (SPEC §7), assembled from files and config.
+
+Ingredients, all read from the upstream stages' files — nothing is copied from the thesis:
+
+* the planar closed chain (:class:`handrim.models.closed_chain.ClosedChain2D`) with the torso and
+  hand of ``bsip_3d.csv``, the upper arm and forearm identified by the ``bsip`` stage
+  (``bsip_2d.csv``) and the chair geometry / wheel inertia of ``session.yaml``; the seat offset
+  is a symbolic NLP parameter so one built NLP serves every seat position;
+* the torque generators of ``params.json`` (:mod:`handrim.predictive.actuators`);
+* the ergometer resistance of SPEC §3 (:mod:`handrim.predictive.resistance`) from the session's
+  ergometer block.
+
+Formulation (implicit index-3 DAE, the fastest and exact form in trials):
+
+* states ``x = (q_t, q_s, q_e, q_wc, q̇_t, q̇_s, q̇_e, q̇_wc, τact_t, τact_s, τact_e, τact_w)``;
+* controls ``u = τ̇act`` (activation-torque rates);
+* algebraic variables ``z = (q̈ (4), λ (2))`` at the collocation points, with
+  ``M q̈ + h − B τ − b_w τ_res − Jᵀλ = 0`` and the loop closure ``Φ(q) = 0`` — exact at every
+  collocation point and hence at every mesh point (the Radau end point is a collocation point);
+  at ``t = 0`` the closure and the velocity closure ``J q̇ = 0`` are boundary constraints, so
+  the initial shoulder and elbow angles and speeds follow from the prescribed torso and wheel
+  values (and from the seat offset) inside the NLP;
+* net joint torques ``τ = τact·τV·τA + τP`` (SPEC §2.7), the wrist's angle and speed from the
+  closure; ``τ_res`` the ergometer resistance;
+* cost ``∫ (w_u uᵀu + w_F λᵀλ + w_τ Σ (τ_j/τiso_j)² + w_g M_grip²) dt + w_t·t_f`` — the thesis's
+  ``uᵀu + 10 FᵀF`` (erratum E6) by default; ``w_t`` (the minimum-time weight of the max-effort
+  scenarios) is an NLP parameter so that the "ten times the weight" check is a warm re-solve.
+
+NLP parameters ``p = (seat_dx, seat_dy, time_weight)``.
+
+The explicit index-1 form (``[M −Jᵀ; J 0][q̈; λ] = [Bτ + b_w τ_res − h; −J̇q̇]``) is given to the
+verifier only.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from handrim.models.closed_chain import ClosedChain2D, UnreachableError
+from handrim.models.parameters import Bsip3D, PlanarParams, Segment2D, Session
+from handrim.ocp import OCP, Guess
+from handrim.ocp.collocation import OCPSolution
+from handrim.predictive.actuators import JOINTS, JointActuator, build_actuators
+from handrim.predictive.resistance import ErgometerResistance
+from handrim.predictive.settings import DEG, ScenarioSettings, wheel_angles_for_arc
+from handrim.torque.params import TorqueParams
+
+Q_NAMES = ("q_t", "q_s", "q_e", "q_wc")
+STATE_NAMES = Q_NAMES + ("qd_t", "qd_s", "qd_e", "qd_wc", "act_t", "act_s", "act_e", "act_w")
+CONTROL_NAMES = ("rate_t", "rate_s", "rate_e", "rate_w")
+ALG_NAMES = ("qdd_t", "qdd_s", "qdd_e", "qdd_wc", "lam_x", "lam_y")
+PARAM_NAMES = ("seat_dx", "seat_dy", "time_weight")
+JOINT_KEY = {"torso": "t", "shoulder": "s", "elbow": "e", "wrist": "w"}
+
+
+@dataclass
+class ProblemInputs:
+    """Everything the predictive stage reads, already parsed."""
+
+    torque: TorqueParams
+    arm: dict[str, Segment2D]         # identified upper_arm / forearm (bsip_2d.csv)
+    bsip3d: Bsip3D
+    session: Session
+    files: dict[str, Path] = field(default_factory=dict)
+
+
+def ergometer_from_session(session: Session) -> ErgometerResistance:
+    e = session.ergometer
+    return ErgometerResistance(
+        drag_coefficient=e.drag_coefficient_n_s2_m2, mass_kg=session.mass_one_side_kg,
+        wheel_radius_m=session.wheel_radius_m, rolling_drag_s2_m2=e.flywheel_friction_kf_s2_m2,
+        rolling_coefficient=e.rolling_resistance_coefficient,
+        average_wheel_speed_rad_s=e.mean_wheel_speed_rad_s, gravity=e.gravity_m_s2)
+
+
+def planar_params(inputs: ProblemInputs) -> PlanarParams:
+    return PlanarParams.from_files(inputs.bsip3d, inputs.session, upper_arm=inputs.arm["upper_arm"],
+                                   forearm=inputs.arm["forearm"])
+
+
+class InfeasibleScenario(Exception):
+    """The scenario cannot be posed (e.g. the arm cannot reach the rim from this seat)."""
+
+
+class PushProblem:
+    """The OCP of one scenario (family): model, actuators, resistance, bounds, cost, guess."""
+
+    def __init__(self, inputs: ProblemInputs, settings: ScenarioSettings,
+                 model: ClosedChain2D | None = None):
+        self.inputs = inputs
+        self.model = model or ClosedChain2D(planar_params(inputs), symbolic=("seat_dx", "seat_dy"))
+        self.contact_offset_deg = math.degrees(self.model.params.contact_offset_rad)
+        if settings.contact_reference == "contact":  # max-effort arc given about top dead centre
+            start, end = wheel_angles_for_arc(self.contact_offset_deg, settings.wheel_start_deg, settings.wheel_end_deg)
+            margin = settings.wheel_bounds_deg[0]
+            settings.wheel_start_deg, settings.wheel_end_deg = start, end
+            settings.wheel_bounds_deg = (end - margin, start + margin)
+            settings.contact_reference = "wheel"
+        self.settings = s = settings
+        bounds_override = {j: tuple(v) for j, v in (s.bounds.get("activation_nm") or {}).items()}
+        bounds_override.setdefault("wrist", (-s.wrist_torque_nm, s.wrist_torque_nm))
+        self.actuators: dict[str, JointActuator] = build_actuators(
+            inputs.torque, s.actuators, bounds_override, s.switch_width_nm, s.floor_smoothing)
+        self.resistance = ergometer_from_session(inputs.session)
+        self._build()
+
+    # ------------------------------------------------------------------------------- symbols
+    def _build(self) -> None:
+        s, m = self.settings, self.model
+        ocp = OCP(STATE_NAMES, CONTROL_NAMES, ALG_NAMES, PARAM_NAMES)
+        x, u, z, p = ocp.x, ocp.u, ocp.z, ocp.p
+        q, qd, act = x[0:4], x[4:8], x[8:12]
+        qdd, lam = z[0:4], z[4:6]
+        pm = p[0:2]  # model parameters (seat offset)
+        parts = self._torques(q, qd, act, pm)
+        tau = ca.vertcat(*[parts[j]["net"] for j in JOINTS])
+        tau_res = self.resistance.torque(qd[3])
+        res, phi = m.implicit_dynamics(q, qd, qdd, lam, tau, tau_res, pm)
+        sc = self._scales()
+        ocp.set_dynamics(ca.vertcat(qd, qdd, u), alg=ca.vertcat(res, phi),
+                         alg_scale=np.concatenate([np.full(4, sc["residual"]), np.full(2, sc["closure"])]))
+
+        # cost
+        w = s.objective
+        iso = {j: (a.lower_nm, a.upper_nm) for j, a in self.actuators.items()}
+        L = w["torque_rate"] * ca.sumsqr(u) + w["hand_force"] * ca.sumsqr(lam)
+        if w.get("net_torque", 0.0):
+            for j, tj in zip(JOINTS, ca.vertsplit(tau)):
+                sw = 0.5 * (1 + ca.tanh(tj / s.switch_width_nm))
+                ref = sw * iso[j][1] + (1 - sw) * (-iso[j][0])
+                L += w["net_torque"] * (tj / ref) ** 2
+        if w.get("grip_moment", 0.0):
+            L += w["grip_moment"] * self.grip_moment(q, qd, qdd, lam, tau, pm) ** 2
+        mayer = p[2] * ocp.tf
+        ocp.set_objective(L, mayer, scale=sc["objective"])
+
+        # bounds (Table 5.1 analogues from config; activation bounds from params.json)
+        b = s.bounds
+        ang = b.get("angle_deg", {})
+        for i, j in enumerate(("torso", "shoulder", "elbow")):
+            if j in ang:
+                ocp.bound(Q_NAMES[i], ang[j][0] * DEG, ang[j][1] * DEG)
+        ocp.bound("q_wc", s.wheel_bounds_deg[0] * DEG, s.wheel_bounds_deg[1] * DEG)
+        vj = float(b.get("joint_speed_deg_s", 3440.0)) * DEG
+        vw = float(b.get("wheel_speed_deg_s", 10000.0)) * DEG
+        for n in ("qd_t", "qd_s", "qd_e"):
+            ocp.bound(n, -vj, vj)
+        ocp.bound("qd_wc", -vw, vw)
+        rates = b.get("torque_rate_nm_s", {})
+        for j in JOINTS:
+            k = JOINT_KEY[j]
+            a = self.actuators[j]
+            ocp.bound(f"act_{k}", a.lower_nm, a.upper_nm, initial=0.0)
+            if j in rates:
+                ocp.bound(f"rate_{k}", -float(rates[j]), float(rates[j]))
+        # initial conditions: torso and wheel prescribed, arm from the closure (boundary rows)
+        ocp.bound("q_t", initial=s.torso_start_deg * DEG)
+        ocp.bound("q_wc", initial=s.wheel_start_deg * DEG)
+        ocp.bound("qd_t", initial=0.0)
+        self.wheel_speed0 = 0.0
+        ocp.bound("qd_wc", initial=0.0)  # replaced by set_initial_wheel_speed()
+        q0, qd0 = ocp.x0[0:4], ocp.x0[4:8]
+        phi0 = m.constraints(q0, pm)
+        J0 = m.constraint_jacobian(q0, pm)
+        ocp.add_boundary("closure0", phi0, 0.0, 0.0, scale=sc["closure"])
+        ocp.add_boundary("velocity_closure0", J0 @ qd0, 0.0, 0.0, scale=0.1)
+        # final conditions
+        if s.kind == "submaximal":
+            ocp.bound("q_wc", final=s.wheel_end_deg * DEG)
+            ocp.set_final_time(s.final_time_s, scale=s.final_time_s)
+        else:
+            ocp.bound("q_wc", final=s.wheel_end_deg * DEG)
+            lo, hi = s.final_time_bounds_s
+            ocp.set_final_time(lo, hi, scale=0.3)
+        if s.final_torso_speed_max_rad_s is not None:
+            v = s.final_torso_speed_max_rad_s
+            ocp.bound("qd_t", final=(-v, v))
+        if s.shoulder_displacement_min_deg is not None:
+            ocp.add_boundary("shoulder_displacement", ocp.xf[1] - ocp.x0[1],
+                             s.shoulder_displacement_min_deg * DEG, np.inf)
+        # optional limits (off by default)
+        fn_max = s.limits.get("normal_hand_force_n")
+        if fn_max is not None:
+            F_t, F_n = m.hand_force_rim(q, lam, pm)
+            ocp.add_path("normal_hand_force", F_n, -float(fn_max), float(fn_max), scale=100.0)
+
+        # scaling
+        for i, n in enumerate(Q_NAMES):
+            ocp.scale(n, 1.0)
+        for n in ("qd_t", "qd_s", "qd_e", "qd_wc"):
+            ocp.scale(n, sc["speed"])
+        for j in JOINTS:
+            k = JOINT_KEY[j]
+            a = self.actuators[j]
+            ocp.scale(f"act_{k}", max(abs(a.lower_nm), a.upper_nm))
+            r = rates.get(j)
+            ocp.scale(f"rate_{k}", float(r) if r else 1000.0)
+        for n in ("qdd_t", "qdd_s", "qdd_e", "qdd_wc"):
+            ocp.scale(n, sc["acceleration"])
+        for n in ("lam_x", "lam_y"):
+            ocp.scale(n, sc["force"])
+
+        # explicit dynamics for verification only
+        Mq = m.mass_matrix(q, pm)
+        h = m.bias(q, qd, pm)
+        Bq = m.input_map(q, pm)
+        bw = m.wheel_torque_map(q, pm)
+        J = m.constraint_jacobian(q, pm)
+        Jdqd = m.constraint_jdot_qdot(q, qd, pm)
+        K = ca.blockcat([[Mq, -J.T], [J, ca.SX.zeros(2, 2)]])
+        rhs = ca.vertcat(Bq @ tau + bw * tau_res - h, -Jdqd)
+        sol = ca.solve(K, rhs)
+        ocp.set_verification(ca.vertcat(qd, sol[0:4], u), z=sol, invariants=m.constraints(q, pm),
+                             monitored=Q_NAMES)
+        self.ocp = ocp
+        self._tau_expr = tau
+        self._parts_fun = ca.Function(
+            "torque_parts", [x, p],
+            [ca.vertcat(*[parts[j][k] for j in JOINTS]) for k in ("tv", "ta", "active", "passive", "net")]
+            + [m.wrist_angle(q, pm), m.wrist_rate(q, qd, pm), tau_res],
+            ["x", "p"], ["tv", "ta", "active", "passive", "net", "q_w", "qd_w", "tau_res"])
+        self._grip_fun = ca.Function("grip", [x, z, p], [self.grip_moment(q, qd, qdd, lam, tau, pm)])
+        self._lagrange_terms = ca.Function(
+            "cost_terms", [x, u, z, p],
+            [w["torque_rate"] * ca.sumsqr(u), w["hand_force"] * ca.sumsqr(lam)])
+
+    def _scales(self) -> dict[str, float]:
+        d = {"objective": 1e5, "speed": 10.0, "acceleration": 100.0, "force": 300.0,
+             "residual": 10.0, "closure": 0.01}
+        d.update({k: float(v) for k, v in self.settings.scaling.items()})
+        return d
+
+    def _torques(self, q, qd, act, pm) -> dict[str, dict[str, Any]]:
+        m = self.model
+        q_w = m.wrist_angle(q, pm)
+        qd_w = m.wrist_rate(q, qd, pm)
+        angle = {"torso": q[0], "shoulder": q[1], "elbow": q[2], "wrist": q_w}
+        speed = {"torso": qd[0], "shoulder": qd[1], "elbow": qd[2], "wrist": qd_w}
+        return {j: self.actuators[j].components(act[i], angle[j], speed[j]) for i, j in enumerate(JOINTS)}
+
+    def grip_moment(self, q, qd, qdd, lam, tau, pm):
+        """Moment (N·m, about +z) that the rim's weld exerts on the hand.
+
+        Hand free body about its COM (the wrist, SPEC §4): ``I_h φ̈_h = τ_w + M_grip +
+        (r_contact − r_wrist) × λ``, with ``φ̈_h = q̈_wc`` (the hand turns with the wheel).
+        """
+        P = self.model.joint_positions(q, pm)
+        r = P[:, 4] - P[:, 3]
+        cross = r[0] * lam[1] - r[1] * lam[0]
+        I_h = self.model.params.hand.inertia_kgm2
+        return I_h * qdd[3] - tau[3] - cross
+
+    # ------------------------------------------------------------------------------ numbers
+    def parameters(self, seat_offset_m: tuple[float, float] | None = None, time_weight: float | None = None) -> np.ndarray:
+        dx, dy = self.settings.seat_offset_m if seat_offset_m is None else seat_offset_m
+        w = self.settings.objective.get("final_time", 0.0) if time_weight is None else time_weight
+        return np.array([dx, dy, w], dtype=float)
+
+    def set_initial_wheel_speed(self, omega: float) -> None:
+        """Prescribe the initial wheel speed (rad/s) — changes a bound only, no rebuild."""
+        self.wheel_speed0 = float(omega)
+        self.ocp.bound("qd_wc", initial=float(omega))
+
+    def initial_state(self, p: np.ndarray) -> np.ndarray:
+        """Closure-consistent initial state; raises :class:`InfeasibleScenario` if unreachable."""
+        s = self.settings
+        try:
+            q0 = self.model.initial_configuration(s.torso_start_deg * DEG, s.wheel_start_deg * DEG, p[:2])
+        except UnreachableError as exc:
+            raise InfeasibleScenario(f"initial posture unreachable: {exc}") from None
+        qd0 = self.model.consistent_velocities(q0, self.wheel_speed0, 0.0, p[:2])
+        return np.concatenate([q0, qd0, np.zeros(4)])
+
+    def check_reach(self, p: np.ndarray) -> None:
+        """Raise :class:`InfeasibleScenario` when the push's start is out of the arm's reach or
+        when no torso angle within the bounds lets the hand reach the end of the arc."""
+        self.initial_state(p)
+        s = self.settings
+        lo, hi = s.bounds.get("angle_deg", {}).get("torso", [0.0, 90.0])
+        for qt in np.linspace(lo, hi, 91):
+            try:
+                self.model.initial_configuration(qt * DEG, s.wheel_end_deg * DEG, p[:2])
+                return
+            except UnreachableError:
+                continue
+        raise InfeasibleScenario(
+            f"end of the arc (wheel {s.wheel_end_deg:.2f}°) out of reach for every torso angle in "
+            f"[{lo}, {hi}]°")
+
+    def guess(self, p: np.ndarray, n: int = 41) -> Guess:
+        """A kinematically consistent initial guess: wheel angle along a quadratic with the
+        prescribed initial speed, torso ramping within its bounds only as far as reach needs,
+        arm from the closure at every sample, speeds by differentiation, zero torques."""
+        s = self.settings
+        tf = s.final_time_s if s.final_time_s is not None else 0.35
+        sgrid = np.linspace(0.0, 1.0, n)
+        a, bnd = s.wheel_start_deg * DEG, s.wheel_end_deg * DEG
+        v0 = self.wheel_speed0 * tf
+        qwc = a + v0 * sgrid + (bnd - a - v0) * sgrid ** 2
+        qt0 = s.torso_start_deg * DEG
+        lo, hi = s.bounds.get("angle_deg", {}).get("torso", [0.0, 90.0])
+        Q = np.zeros((4, n))
+        prev_t = qt0
+        for i in range(n):
+            found = None
+            for dt in np.linspace(0.0, (hi - lo) * DEG, 181):
+                for cand in (prev_t + dt, prev_t - dt) if dt else (prev_t,):
+                    if not (lo * DEG <= cand <= hi * DEG):
+                        continue
+                    try:
+                        found = self.model.initial_configuration(cand, qwc[i], p[:2])
+                        break
+                    except UnreachableError:
+                        continue
+                if found is not None:
+                    break
+            if found is None:
+                raise InfeasibleScenario(f"no reachable posture for wheel angle {math.degrees(qwc[i]):.1f}°")
+            Q[:, i] = found
+            prev_t = found[0]
+        Qd = np.gradient(Q, sgrid * tf, axis=1)
+        X = np.vstack([Q, Qd, np.zeros((4, n))])
+        X[:, 0] = self.initial_state(p)
+        Z = np.zeros((6, n))
+        Z[0:4] = np.gradient(Qd, sgrid * tf, axis=1)
+        return Guess(s=sgrid, X=X, U=np.zeros((4, n)), Z=Z, tf=tf)
+
+    # ---------------------------------------------------------------------------- outputs
+    def torque_parts(self, X: np.ndarray, p: np.ndarray) -> dict[str, np.ndarray]:
+        f = self._parts_fun.map(X.shape[1])
+        out = f(X, np.tile(p[:, None], (1, X.shape[1])))
+        names = ["tv", "ta", "active", "passive", "net", "q_w", "qd_w", "tau_res"]
+        return {k: np.array(v) for k, v in zip(names, out)}
+
+    def algebraic_at_start(self, sol: OCPSolution) -> np.ndarray:
+        """q̈ and λ at t = 0 from the explicit dynamics (the NLP has no algebraic node there)."""
+        fun = self.ocp.functions()["explicit"]
+        u0 = sol.u_at([0.0])[:, 0]
+        _xdot, z0 = fun(sol.X[:, 0], u0, sol.p)
+        return np.array(z0).reshape(-1)
+
+    def grip_moment_series(self, X: np.ndarray, Z: np.ndarray, p: np.ndarray) -> np.ndarray:
+        n = X.shape[1]
+        return np.array(self._grip_fun.map(n)(X, Z, np.tile(p[:, None], (1, n)))).reshape(-1)

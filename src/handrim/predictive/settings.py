@@ -1,0 +1,185 @@
+"""Scenario settings of the predictive stage, resolved from the workflow config.
+
+The config's ``predictive`` section (described key by key, with defaults, in
+``workflow/schemas/config.schema.yaml``) holds
+
+* numerics shared by every scenario: collocation degree, mesh, solver, verification;
+* the formulation: objective weights, actuator model per joint, bounds, optional limits;
+* two scenario families, ``submaximal`` (thesis §5.2: fixed push time and wheel arc, the
+  thesis's initial posture) and ``max_effort`` (§5.3: free final time with a time cost, an arc
+  either side of top dead centre, seat offsets);
+* ``scenarios``: name → ``{kind, …overrides}``. A scenario takes its family's block and the
+  shared formulation, then applies its own keys (``objective``, ``actuators``, ``bounds``,
+  ``mesh`` are merged key by key; everything else replaces).
+
+:func:`resolve_scenario` turns one name into a :class:`ScenarioSettings` — a plain, fully
+populated dataclass that the problem builder, the stage and the tests share.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+from handrim.errors import ConfigError
+
+DEG = math.pi / 180.0
+JOINTS = ("torso", "shoulder", "elbow", "wrist")
+MERGED_KEYS = ("objective", "actuators", "bounds", "mesh", "limits")
+
+
+@dataclass
+class ScenarioSettings:
+    name: str
+    kind: str                                   # "submaximal" | "max_effort"
+    label: str
+    # geometry / boundary conditions
+    seat_offset_m: tuple[float, float]          # (dx, dy)
+    torso_start_deg: float
+    wheel_start_deg: float
+    wheel_end_deg: float
+    wheel_bounds_deg: tuple[float, float]
+    initial_wheel_speed: str | float            # "rest" | "reference" | rad/s
+    fallback_wheel_speed_rad_s: float
+    final_time_s: float | None                  # fixed push time, or None when free
+    final_time_bounds_s: tuple[float, float]
+    final_torso_speed_max_rad_s: float | None
+    shoulder_displacement_min_deg: float | None
+    wrist_torque_nm: float
+    compare_reference: bool
+    # formulation
+    objective: dict[str, float]
+    time_weight_check_factor: float
+    actuators: dict[str, str]
+    switch_width_nm: float
+    floor_smoothing: float
+    bounds: dict[str, Any]
+    limits: dict[str, Any]
+    # numerics
+    degree: int
+    mesh: dict[str, Any]
+    solver: dict[str, Any]
+    verification: dict[str, float]
+    scaling: dict[str, float]
+    contact_reference: str = "wheel"            # how the arc is given (see family docs)
+    raw: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def free_final_time(self) -> bool:
+        return self.final_time_s is None
+
+    def to_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        d.pop("raw")
+        return d
+
+
+def _merge(base: dict, over: dict) -> dict:
+    out = copy.deepcopy(base)
+    for k, v in (over or {}).items():
+        if k in MERGED_KEYS and isinstance(v, dict) and isinstance(out.get(k), dict):
+            merged = copy.deepcopy(out[k])
+            for kk, vv in v.items():
+                if isinstance(vv, dict) and isinstance(merged.get(kk), dict):
+                    merged[kk] = {**merged[kk], **vv}
+                else:
+                    merged[kk] = vv
+            out[k] = merged
+        else:
+            out[k] = copy.deepcopy(v)
+    return out
+
+
+def scenario_names(pconf: dict) -> list[str]:
+    return list((pconf.get("scenarios") or {}).keys())
+
+
+def resolve_scenario(pconf: dict, name: str, contact_offset_deg: float | None = None) -> ScenarioSettings:
+    """Fully resolved settings of scenario ``name`` from the config's ``predictive`` section.
+
+    ``contact_offset_deg`` (the model's contact angle forward of top dead centre at wheel angle
+    0) converts a max-effort arc given relative to top dead centre into wheel angles; when it is
+    ``None`` the wheel angles of such a scenario are left as contact angles (the caller converts
+    them once the model is built, see :func:`wheel_angles_for_arc`).
+    """
+    scenarios = pconf.get("scenarios") or {}
+    if name not in scenarios:
+        raise ConfigError(f"unknown predictive scenario {name!r}; configured: {', '.join(scenarios) or 'none'}")
+    own = dict(scenarios[name] or {})
+    kind = own.get("kind", "submaximal")
+    if kind not in ("submaximal", "max_effort"):
+        raise ConfigError(f"scenario {name}: kind must be submaximal or max_effort, not {kind!r}")
+    shared = {k: pconf.get(k) for k in ("objective", "actuators", "bounds", "mesh", "limits", "solver",
+                                        "verification", "degree", "switch_width_nm", "floor_smoothing",
+                                        "scaling", "time_weight_check_factor")}
+    family = dict(pconf.get(kind) or {})
+    merged = _merge(_merge(shared, family), own)
+    def need(key):
+        if merged.get(key) is None:
+            raise ConfigError(f"scenario {name}: setting {key!r} is missing (predictive.{kind} or the scenario)")
+        return merged[key]
+
+    objective = {k: float(v) for k, v in (need("objective")).items()}
+    if kind == "submaximal" and "final_time" not in (own.get("objective") or {}):
+        objective["final_time"] = 0.0  # fixed push time: a time cost would be a constant
+    seat_cm = merged.get("seat_offset_cm") or [0.0, 0.0]
+    if kind == "submaximal":
+        wheel_start = float(need("wheel_start_deg"))
+        wheel_end = float(need("wheel_end_deg"))
+        wheel_bounds = tuple(float(v) for v in need("wheel_bounds_deg"))
+        final_time = float(need("final_time_s"))
+        tf_bounds = (final_time, final_time)
+        contact_reference = "wheel"
+    else:
+        start_c = float(need("contact_start_deg"))
+        end_c = float(need("contact_end_deg"))
+        margin = float(need("wheel_margin_deg"))
+        if contact_offset_deg is not None:
+            wheel_start, wheel_end = wheel_angles_for_arc(contact_offset_deg, start_c, end_c)
+            wheel_bounds = (wheel_end - margin, wheel_start + margin)
+            contact_reference = "wheel"
+        else:
+            wheel_start, wheel_end, wheel_bounds = start_c, end_c, (margin, margin)
+            contact_reference = "contact"
+        final_time = None
+        tf_bounds = tuple(float(v) for v in need("final_time_bounds_s"))
+    speed = merged.get("initial_wheel_speed", "rest")
+    if not (speed in ("rest", "reference") or isinstance(speed, (int, float))):
+        raise ConfigError(f"scenario {name}: initial_wheel_speed must be rest, reference or a number (rad/s)")
+    return ScenarioSettings(
+        name=name, kind=kind, label=str(merged.get("label") or name),
+        seat_offset_m=(float(seat_cm[0]) / 100.0, float(seat_cm[1]) / 100.0),
+        torso_start_deg=float(need("torso_start_deg")), wheel_start_deg=wheel_start, wheel_end_deg=wheel_end,
+        wheel_bounds_deg=wheel_bounds, initial_wheel_speed=speed,
+        fallback_wheel_speed_rad_s=float(merged.get("fallback_wheel_speed_rad_s") or 0.0),
+        final_time_s=final_time, final_time_bounds_s=tf_bounds,
+        final_torso_speed_max_rad_s=_opt(merged.get("final_torso_speed_max_rad_s")),
+        shoulder_displacement_min_deg=_opt(merged.get("shoulder_displacement_min_deg")),
+        wrist_torque_nm=float(need("wrist_torque_nm")),
+        compare_reference=bool(merged.get("compare_reference", kind == "submaximal")),
+        objective=objective,
+        time_weight_check_factor=float(merged.get("time_weight_check_factor") or 0.0),
+        actuators={j: str((merged.get("actuators") or {}).get(j, "generators")) for j in JOINTS},
+        switch_width_nm=float(need("switch_width_nm")),
+        floor_smoothing=float(need("floor_smoothing")),
+        bounds=dict(need("bounds")), limits=dict(merged.get("limits") or {}),
+        degree=int(need("degree")), mesh=dict(need("mesh")),
+        solver=dict(merged.get("solver") or {}), verification=dict(need("verification")),
+        scaling=dict(merged.get("scaling") or {}), contact_reference=contact_reference, raw=merged,
+    )
+
+
+def wheel_angles_for_arc(contact_offset_deg: float, start_deg: float, end_deg: float) -> tuple[float, float]:
+    """Wheel angles (deg) that put the hand contact ``start_deg``/``end_deg`` forward of top dead
+    centre (negative = behind), given the model's contact offset (contact angle at wheel 0).
+
+    The contact sits ``contact_offset − q_wc`` forward of top dead centre, so
+    ``q_wc = contact_offset − angle``.
+    """
+    return contact_offset_deg - start_deg, contact_offset_deg - end_deg
+
+
+def _opt(v):
+    return None if v is None else float(v)
