@@ -51,3 +51,50 @@ def make_torque_params() -> TorqueParams:
 @pytest.fixture(scope="session")
 def torque_params() -> TorqueParams:
     return make_torque_params()
+
+
+# ---------------------------------------------------------------------------------------------
+# Inputs as files (the way the stage reads them) and a validated config
+# ---------------------------------------------------------------------------------------------
+import copy  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import yaml  # noqa: E402
+
+from handrim.config import validate_config  # noqa: E402
+from handrim.torque.params import write_torque_params  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[2]
+SCHEMA = ROOT / "workflow" / "schemas" / "config.schema.yaml"
+RAW = ROOT / "raw_data" / "wcB003"
+#: identified arm BSIPs as the bsip stage would write them (fixture values: the thesis's Table 3.2)
+BSIP_2D = ("segment,length_m,com_m,mass_kg,inertia_kgm2,length_m_stderr,com_m_stderr,mass_kg_stderr,inertia_kgm2_stderr\n"
+           "upper_arm,0.291,0.141,2.65,0.00253,0.001,0.001,0.01,0.0001\n"
+           "forearm,0.244,0.133,1.26,0.00301,0.001,0.001,0.01,0.0001\n")
+
+
+def make_config(**predictive) -> dict:
+    schema = yaml.safe_load(SCHEMA.read_text(encoding="utf-8"))
+    conf = {"subjects": ["wcB003"], "predictive": copy.deepcopy(predictive)}
+    return validate_config(conf, schema)
+
+
+@pytest.fixture(scope="session")
+def input_files(tmp_path_factory) -> dict:
+    d = tmp_path_factory.mktemp("inputs")
+    write_torque_params(d / "params.json", make_torque_params())
+    (d / "bsip_2d.csv").write_text(BSIP_2D, encoding="utf-8")
+    return {"torque_params": d / "params.json", "bsip_2d": d / "bsip_2d.csv",
+            "bsip_3d": RAW / "bsip_3d.csv", "session": RAW / "session.yaml", "reference": None}
+
+
+@pytest.fixture(scope="session")
+def problem_inputs(input_files):
+    from handrim.predictive.stage import load_inputs
+
+    return load_inputs(input_files)[0]
+
+
+@pytest.fixture(scope="session")
+def default_config() -> dict:
+    return make_config()

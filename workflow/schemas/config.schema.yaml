@@ -418,8 +418,8 @@ properties:
             kind: {description: "Scenario family.", type: string, enum: [submaximal, max_effort]}
             label: {description: "Label in plots and tables.", type: string}
             seat_offset_cm: {description: "Seat (hip) offset [dx, dy] from the session's hip position (cm).", type: array, items: {type: number}, minItems: 2, maxItems: 2}
-            thesis_seat: {description: "Name of the thesis's Table 5.2 row this scenario corresponds to (comparison only).", type: string}
-            initial_wheel_speed: {description: "\"rest, reference (the reference push's initial wheel speed) or a number in rad/s.\"", type: [string, number]}
+            thesis_case: {description: "Thesis simulation this scenario corresponds to, for the comparison columns: A, B, Neutral, Y: -5, Y: -10, X: +10 or X: -10.", type: string}
+            initial_wheel_speed: {description: "rest, reference (the reference push's initial wheel speed) or a number in rad/s.", type: [string, number]}
             wrist_torque_nm: {description: "Wrist activation bound ±(N·m).", type: number, exclusiveMinimum: 0}
             final_time_s: {description: "Fixed push time (submaximal).", type: number, exclusiveMinimum: 0}
             torso_start_deg: {description: "Initial torso angle (deg).", type: number}
@@ -435,13 +435,13 @@ properties:
             limits: {description: "Optional-limit overrides.", type: object}
             mesh: {description: "Mesh overrides.", type: object}
         default:
-          A: {kind: submaximal, label: "A (from rest)", initial_wheel_speed: rest, wrist_torque_nm: 80}
-          B: {kind: submaximal, label: "B (rolling start)", initial_wheel_speed: reference, wrist_torque_nm: 20}
-          neutral: {kind: max_effort, label: Neutral, seat_offset_cm: [0, 0], thesis_seat: Neutral}
-          y-5: {kind: max_effort, label: "Y -5 cm", seat_offset_cm: [0, -5], thesis_seat: "Y: -5"}
-          y-10: {kind: max_effort, label: "Y -10 cm", seat_offset_cm: [0, -10], thesis_seat: "Y: -10"}
-          x+10: {kind: max_effort, label: "X +10 cm", seat_offset_cm: [10, 0], thesis_seat: "X: +10"}
-          x-10: {kind: max_effort, label: "X -10 cm", seat_offset_cm: [-10, 0], thesis_seat: "X: -10"}
+          A: {kind: submaximal, label: "A (from rest)", initial_wheel_speed: rest, wrist_torque_nm: 80, thesis_case: A}
+          B: {kind: submaximal, label: "B (rolling start)", initial_wheel_speed: reference, wrist_torque_nm: 20, thesis_case: B}
+          neutral: {kind: max_effort, label: Neutral, seat_offset_cm: [0, 0], thesis_case: Neutral}
+          y-5: {kind: max_effort, label: "Y -5 cm", seat_offset_cm: [0, -5], thesis_case: "Y: -5"}
+          y-10: {kind: max_effort, label: "Y -10 cm", seat_offset_cm: [0, -10], thesis_case: "Y: -10"}
+          x+10: {kind: max_effort, label: "X +10 cm", seat_offset_cm: [10, 0], thesis_case: "X: +10"}
+          x-10: {kind: max_effort, label: "X -10 cm", seat_offset_cm: [-10, 0], thesis_case: "X: -10"}
       seat_table_scenarios:
         description: Scenarios (max_effort) that form the seat table (Table 5.2 analogue), in order.
         type: array

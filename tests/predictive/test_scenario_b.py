@@ -1,0 +1,97 @@
+"""Scenario B end to end: it solves, verifies, starts and ends at the prescribed wheel angles,
+respects its bounds, and the work of the joint torques and the resistance balances the change of
+kinetic plus potential energy."""
+
+import math
+
+import numpy as np
+import pytest
+
+from handrim.predictive.outputs import energy_balance, metrics, node_values, trajectory_table
+from handrim.predictive.settings import resolve_scenario
+from handrim.predictive.solve import solve_scenario
+
+DEG = math.pi / 180
+
+
+@pytest.fixture(scope="module")
+def result_b(problem_inputs, default_config):
+    settings = resolve_scenario(default_config["predictive"], "B")
+    return solve_scenario(problem_inputs, settings)
+
+
+def test_b_solves_and_verifies(result_b):
+    r = result_b
+    assert r.status == "solved", r.reason
+    assert r.solution.success and r.verification.verified
+    v = r.verification
+    assert v.max_interval_deviation < 1e-4          # rad, per interval (CVODES vs collocation)
+    assert v.drift_nodes < 1e-8 and v.drift_horizon < 1e-8   # m, loop closure
+    assert r.refinement.converged                    # mesh error below the configured 1e-5 rad
+    assert r.refinement.history[-1].max_error <= 1e-5
+    # the cost recomputed by quadrature along the re-integration agrees with IPOPT's
+    assert abs(v.objective_interval_quadrature - v.objective_nlp) / v.objective_nlp < 1e-4
+
+
+def test_b_boundary_conditions(result_b):
+    sol, s = result_b.solution, result_b.settings
+    q_wc = sol.named("q_wc")
+    assert q_wc[0] == pytest.approx(-1.78 * DEG, abs=1e-12)
+    assert q_wc[-1] == pytest.approx(-76.8 * DEG, abs=1e-9)
+    assert sol.tf == pytest.approx(0.342)
+    assert sol.named("q_t")[0] == pytest.approx(36.1 * DEG, abs=1e-12)
+    # rolling start: the fallback experimental speed while no reference push exists (SPEC §6)
+    assert sol.named("qd_wc")[0] == pytest.approx(-2.6, abs=1e-12)
+    assert sol.named("qd_t")[0] == pytest.approx(0.0, abs=1e-12)
+    assert "not available" in result_b.initial_wheel_speed_source
+    for n in ("act_t", "act_s", "act_e", "act_w"):
+        assert sol.named(n)[0] == pytest.approx(0.0, abs=1e-9)
+    # initial arm posture closes the loop (and the velocity closure holds)
+    m, p = result_b.problem.model, sol.p[:2]
+    q0, qd0 = sol.X[0:4, 0], sol.X[4:8, 0]
+    assert np.max(np.abs(np.array(m.constraints(q0, p)))) < 1e-10
+    assert np.max(np.abs(np.array(m.constraint_jacobian(q0, p)) @ qd0)) < 1e-8
+
+
+def test_b_bounds(result_b):
+    pb, sol = result_b.problem, result_b.solution
+    tol = 1e-6
+    for j, k in (("torso", "t"), ("shoulder", "s"), ("elbow", "e"), ("wrist", "w")):
+        a = pb.actuators[j]
+        act = sol.named(f"act_{k}")
+        assert act.min() >= a.lower_nm - tol and act.max() <= a.upper_nm + tol
+    assert np.abs(sol.named("act_w")).max() <= 20.0 + tol   # scenario B wrist bound
+    assert np.abs(sol.named("rate_e")).max() <= 1800 + tol
+    q_wc = sol.named("q_wc")
+    assert q_wc.min() >= -77.3 * DEG - tol and q_wc.max() <= 1.78 * DEG + tol
+
+
+def test_b_energy_balance(result_b):
+    """Work of joint torques + resistance = ΔT + ΔV to 1e-3 relative (measured ~1e-8)."""
+    e = energy_balance(result_b.problem, result_b.solution)
+    assert e["work_resistance_j"] < 0          # the ergometer takes energy out
+    assert e["relative_residual"] < 1e-3
+    assert abs(e["work_joints_j"] + e["work_resistance_j"] - e["delta_kinetic_j"] - e["delta_potential_j"]) < \
+        1e-3 * (abs(e["work_joints_j"]) + abs(e["work_resistance_j"]))
+
+
+def test_b_outputs(result_b):
+    pb, sol = result_b.problem, result_b.solution
+    nv = node_values(pb, sol)
+    tab = trajectory_table(pb, sol, nv)
+    assert len(tab) == 1 + sol.mesh.n_intervals * sol.mesh.degree
+    assert tab["time_s"].is_monotonic_increasing
+    # the active torque column is exactly τact·τV·τA; net = active + passive
+    for j in ("shoulder", "elbow", "wrist", "torso"):
+        np.testing.assert_allclose(tab[f"act_{j}_nm"] * tab[f"tv_{j}"] * tab[f"ta_{j}"], tab[f"active_{j}_nm"],
+                                   rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(tab[f"active_{j}_nm"] + tab[f"passive_{j}_nm"], tab[f"net_{j}_nm"], atol=1e-9)
+    # wrist angle from the closure: q_w = const + q_wc + q_t − q_s − q_e
+    c = tab["q_wrist_deg"] - (tab["q_wheel_deg"] + tab["q_torso_deg"] - tab["q_shoulder_deg"] - tab["q_elbow_deg"])
+    assert np.ptp(c) < 1e-9
+    # chair speed from the wheel speed, hand force magnitude consistent
+    np.testing.assert_allclose(tab["chair_speed_m_s"], -0.305 * tab["qd_wheel_deg_s"] * DEG, rtol=1e-12)
+    mt = metrics(pb, sol, nv)
+    assert mt["push_time_s"] == pytest.approx(0.342)
+    assert 20 < mt["peak_hand_force_n"]["tangential_max"] < 500   # order of the thesis's 74.6 N
+    assert 0 < mt["fef"]["time_mean"] <= 1
