@@ -13,3 +13,13 @@ torque:
   isometric_plateau_fraction: 0.90
   torque_velocity:
     above_curve_weight: 10.0   # squared residuals of points above the fitted curve count this much
+
+bsip:
+  kinematic:
+    angle_scale_deg: 1.0       # 1 degree of joint-angle mismatch counts as much as ...
+    position_scale_m: 0.01     # ... 1 cm of wrist-position mismatch
+  kinetic:
+    prior_relative_sd:         # prior toward the 3D BSIPs, for what the wrist force cannot determine
+      mass: 0.05
+  uncertainty:
+    bootstrap_replicates: 200

@@ -183,6 +183,178 @@ properties:
               gamma: {type: number, exclusiveMinimum: 0, description: Curvature (1/A_f).}
               tau_r: {type: number, exclusiveMinimum: 1, description: Eccentric asymptote (max eccentric / isometric).}
               S: {type: number, exclusiveMinimum: 0, description: Eccentric/concentric slope ratio at zero velocity.}
+  bsip:
+    description: >-
+      Stage `bsip` — passive prescribed-motion run of the equivalent 3D model, its sagittal
+      projection and the two-step identification of the 2D upper-arm and forearm parameters
+      (SPEC §5). An empty section reproduces the stage as documented in handrim.bsip.
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      simulation:
+        description: Passive prescribed-motion run (camber 0°, Table B.3 torso and wheel motion).
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          duration_s:
+            description: Simulated time (s); Table B.3 describes a 0.5 s push.
+            type: number
+            exclusiveMinimum: 0
+            default: 0.5
+          sample_interval_s:
+            description: Output sample interval (s) of the simulation, i.e. of the identification data.
+            type: number
+            exclusiveMinimum: 0
+            default: 0.002
+      kinematic:
+        description: >-
+          Step 1, L_UA and L_FA: min Σ_t [Σ_j (Δq_j / angle_scale)² + |Δp_wrist|² / position_scale²] over
+          the two lengths and a free chain trajectory.
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          length_bounds_m:
+            description: "[lower, upper] bounds of both lengths (m); SPEC §5.2: 0–1.5 m."
+            type: array
+            items: {type: number, minimum: 0}
+            minItems: 2
+            maxItems: 2
+            default: [0.0, 1.5]
+          angle_scale_deg:
+            description: Joint-angle mismatch that counts as much as position_scale_m of wrist mismatch (deg).
+            type: number
+            exclusiveMinimum: 0
+            default: 1.0
+          position_scale_m:
+            description: Wrist-position mismatch that counts as much as angle_scale_deg of joint-angle mismatch (m).
+            type: number
+            exclusiveMinimum: 0
+            default: 0.01
+          weight_study_position_scales_m:
+            description: Position scales (m) of the report's weight study (how the lengths move with the weights).
+            type: array
+            items: {type: number, exclusiveMinimum: 0}
+            default: [0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.2]
+      kinetic:
+        description: >-
+          Step 2, COM, mass and inertia of upper arm and forearm from the wrist force (shoulder and elbow
+          passive): bounded least squares with a Gaussian prior centred on the 3D values.
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          com_bounds_m:
+            description: "[lower, upper] bounds of both COM distances from the proximal joint (m); SPEC §5.2: 0–1.5."
+            type: array
+            items: {type: number, minimum: 0}
+            minItems: 2
+            maxItems: 2
+            default: [0.0, 1.5]
+          mass_bounds_kg:
+            description: "[lower, upper] bounds of both masses (kg); SPEC §5.2: 0–10."
+            type: array
+            items: {type: number, minimum: 0}
+            minItems: 2
+            maxItems: 2
+            default: [0.0, 10.0]
+          inertia_bounds_kgm2:
+            description: "[lower, upper] bounds of the inertias about the COM (kg·m²); SPEC §5.2: upper arm 0–1, forearm 0–0.4."
+            type: object
+            default: {}
+            additionalProperties: false
+            properties:
+              upper_arm:
+                description: Upper-arm inertia bounds.
+                type: array
+                items: {type: number, minimum: 0}
+                minItems: 2
+                maxItems: 2
+                default: [0.0, 1.0]
+              forearm:
+                description: Forearm inertia bounds.
+                type: array
+                items: {type: number, minimum: 0}
+                minItems: 2
+                maxItems: 2
+                default: [0.0, 0.4]
+          prior_relative_sd:
+            description: >-
+              Prior standard deviations as fractions of the 3D values, per kind of moment-form parameter
+              (m, m·c, I_o = I + m c²). They decide the directions the wrist force does not determine.
+            type: object
+            default: {}
+            additionalProperties: false
+            properties:
+              mass:
+                description: Segment masses (measured; a projection cannot change a mass).
+                type: number
+                exclusiveMinimum: 0
+                default: 0.05
+              first_moment:
+                description: First moments m·c about the proximal joint.
+                type: number
+                exclusiveMinimum: 0
+                default: 1.0
+              inertia:
+                description: Second moments I_o about the proximal joint.
+                type: number
+                exclusiveMinimum: 0
+                default: 1.0
+          rank_tolerance:
+            description: Singular values of the scaled design matrix below this fraction of the largest count as zero.
+            type: number
+            exclusiveMinimum: 0
+            default: 1.0e-8
+      uncertainty:
+        description: Moving-block bootstrap over time (both steps rerun) plus prior draws along undetermined directions.
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          bootstrap_replicates:
+            description: Number of bootstrap replicates.
+            type: integer
+            minimum: 10
+            default: 200
+          block_length_s:
+            description: Length of the resampled time blocks (s).
+            type: number
+            exclusiveMinimum: 0
+            default: 0.05
+          seed:
+            description: Seed of the bootstrap's random generator (results are reproducible bit for bit).
+            type: integer
+            minimum: 0
+            default: 20180503
+          confidence:
+            description: Level of the reported percentile confidence intervals.
+            type: number
+            exclusiveMinimum: 0
+            exclusiveMaximum: 1
+            default: 0.95
+      sensitivity:
+        description: Rerun of the identification with the lateral wheel-plane offset and the torso length changed by ±δ.
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          enabled:
+            description: Run the sensitivity study (four extra simulations and identifications).
+            type: boolean
+            default: true
+          lateral_offset_delta_m:
+            description: Change δ of the lateral offset of the wheel plane from the shoulder (m).
+            type: number
+            exclusiveMinimum: 0
+            default: 0.02
+          torso_length_delta_m:
+            description: Change δ of the torso length, hip to shoulder (m).
+            type: number
+            exclusiveMinimum: 0
+            default: 0.02
   predictive:
     description: >-
       Stage `predictive` — direct-collocation optimal control of the first push (SPEC §7). Shared

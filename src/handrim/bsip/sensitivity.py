@@ -1,0 +1,74 @@
+"""Sensitivity of the identified set to two quantities the thesis had to assume.
+
+* Lateral offset of the wheel plane from the shoulder (not measured; SPEC §5.1 derives it from
+  the Table B.2 posture): shifted by ±δ, the 3D run starts from the posture nearest to Table
+  B.2 whose hand sits on the rim of the shifted plane (:func:`~handrim.bsip.projection.posture_with_lateral_offset`).
+* Torso length (hip to shoulder; an average of a marker distance in the thesis, Table B.1
+  footnote): changed by ±δ in the 3D model *and* in the 2D chain; the Table B.2 posture is
+  projected onto the rim closure again by the models package.
+
+Each variant reruns the 3D simulation and both identification steps (no bootstrap, no weight
+study) with the same settings.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+import numpy as np
+
+from handrim.models import Bsip3D, Equivalent3D, Session
+
+from .identify import Identification, run_identification
+from .projection import posture_with_lateral_offset
+from .settings import BsipSettings
+
+__all__ = ["sensitivity_rows", "variant_row"]
+
+
+def variant_row(name: str, label: str, result: Identification, change: dict[str, float]) -> dict[str, Any]:
+    model = result.model
+    row: dict[str, Any] = {"variant": name, "label": label, **change}
+    row["lateral_offset_m"] = float(model.lateral_offset_m) if model is not None else float("nan")
+    row["torso_length_m"] = float(model.bsip.torso.length_m) if model is not None else float("nan")
+    row["initial_adjustment_max_deg"] = float(np.abs(model.initial.delta_deg).max()) if model is not None else float("nan")
+    for seg, s in result.segments.items():
+        row[f"{seg}_length_m"] = s.length_m
+        row[f"{seg}_com_m"] = s.com_m
+        row[f"{seg}_mass_kg"] = s.mass_kg
+        row[f"{seg}_inertia_kgm2"] = s.inertia_kgm2
+    row["upper_arm_mean_projected_length_m"] = float(result.mean_lengths[0])
+    row["forearm_mean_projected_length_m"] = float(result.mean_lengths[1])
+    q = result.fit_quality[0]
+    row["wrist_position_rmse_m"] = q["wrist_position_rmse_m"]
+    row["joint_angle_rmsd_deg"] = q["joint_angle_rmsd_deg"]
+    row["wrist_force_rmsd_n"] = q["wrist_force_rmsd_n"]
+    return row
+
+
+def sensitivity_rows(bsip: Bsip3D, session: Session, settings: BsipSettings, baseline: Identification) -> list[dict[str, Any]]:
+    """Baseline plus the four variants (lateral offset ±δ, torso length ±δ)."""
+    sens = settings.sensitivity
+    rows = [variant_row("baseline", "baseline", baseline, {"lateral_offset_change_m": 0.0, "torso_length_change_m": 0.0})]
+    base_model: Equivalent3D = baseline.model  # type: ignore[assignment]
+    z0 = base_model.lateral_offset_m
+    for sign in (-1.0, 1.0):
+        d = sign * sens.lateral_offset_delta_m
+        posture = posture_with_lateral_offset(base_model, z0 + d)
+        res = run_identification(bsip, session, settings, initial_angles=posture, with_bootstrap=False,
+                                 with_weight_study=False)
+        # the posture change relative to Table B.2 (the model's own projection adds nothing)
+        delta = np.degrees(posture.vector() - base_model.reference.vector())
+        row = variant_row(f"lateral_offset_{'minus' if sign < 0 else 'plus'}", f"lateral offset {d * 100:+.0f} cm",
+                          res, {"lateral_offset_change_m": d, "torso_length_change_m": 0.0})
+        row["initial_adjustment_max_deg"] = float(np.abs(delta).max())
+        rows.append(row)
+    for sign in (-1.0, 1.0):
+        d = sign * sens.torso_length_delta_m
+        torso = dataclasses.replace(bsip.torso, length_m=bsip.torso.length_m + d)
+        changed = dataclasses.replace(bsip, torso=torso)
+        res = run_identification(changed, session, settings, with_bootstrap=False, with_weight_study=False)
+        rows.append(variant_row(f"torso_length_{'minus' if sign < 0 else 'plus'}", f"torso length {d * 100:+.0f} cm",
+                                res, {"lateral_offset_change_m": 0.0, "torso_length_change_m": d}))
+    return rows
