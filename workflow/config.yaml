@@ -23,3 +23,13 @@ bsip:
       mass: 0.05
   uncertainty:
     bootstrap_replicates: 200
+
+predictive:                    # scenarios A, B and the seat set are defined (with every default) in the schema
+  mesh:
+    tolerance_rad: 1.0e-5      # refine until each interval's re-integration error is below this
+  verification:
+    deviation_tol_rad: 1.0e-4  # `verified` needs the per-interval joint-angle deviation below this ...
+    drift_tol_m: 1.0e-8        # ... and the loop-closure drift below this
+  objective:                   # ∫ (torque_rate·uᵀu + hand_force·FᵀF) dt: the thesis's weights
+    torque_rate: 1.0
+    hand_force: 10.0

@@ -62,11 +62,15 @@ def test_reference_push_wiring(tmp_path, input_files, problem_inputs, default_co
     a 'reference' made from a solution itself gives RMSDs of ~0."""
     (_r, sb), out = _run(tmp_path, input_files, default_config, "B", "plain")
     tab = pd.read_csv(out / "trajectory.csv")
-    ref = pd.DataFrame({"time_s": tab["time_s"], "q_torso_deg": tab["q_torso_deg"],
-                        "q_shoulder_deg": tab["q_shoulder_deg"], "q_elbow_deg": tab["q_elbow_deg"],
-                        "q_wrist_deg": tab["q_wrist_deg"], "q_wheel_deg": tab["q_wheel_deg"],
-                        "qd_wheel_rad_s": tab["qd_wheel_deg_s"] * DEG, "tau_shoulder_nm": tab["net_shoulder_nm"],
-                        "tau_elbow_nm": tab["net_elbow_nm"], "tau_wrist_nm": tab["net_wrist_nm"],
+    # column names as the invdyn stage writes push_2d.csv (the 2D torques are decoys: the lab's
+    # reference torques are preferred, as the thesis compared with Visual3D's)
+    ref = pd.DataFrame({"time_s": tab["time_s"], "q_t_deg": tab["q_torso_deg"],
+                        "q_s_deg": tab["q_shoulder_deg"], "q_e_deg": tab["q_elbow_deg"],
+                        "q_w_deg": tab["q_wrist_deg"], "q_wc_deg": tab["q_wheel_deg"],
+                        "qd_wc_rad_s": tab["qd_wheel_deg_s"] * DEG,
+                        "tau_shoulder_nm": 0 * tab["net_shoulder_nm"] + 999.0,
+                        "tau_shoulder_reference_nm": tab["net_shoulder_nm"],
+                        "tau_elbow_reference_nm": tab["net_elbow_nm"], "tau_wrist_reference_nm": tab["net_wrist_nm"],
                         "force_tangential_n": tab["force_tangential_n"], "force_normal_n": tab["force_normal_n"]})
     ref_path = tmp_path / "reference_push_2d.csv"
     ref.to_csv(ref_path, index=False)

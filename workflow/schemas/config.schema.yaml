@@ -622,5 +622,5 @@ properties:
       reference_push:
         description: Path of the reference push table (planar angles, torques, hand forces; columns in handrim.predictive.inputs), with {results} and {subject} placeholders; empty = no comparison.
         type: string
-        default: "{results}/{subject}/invdyn/reference_push_2d.csv"
+        default: "{results}/{subject}/invdyn/push_2d.csv"
 required: [subjects]

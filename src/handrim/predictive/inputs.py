@@ -3,12 +3,15 @@
 * ``results/{subject}/bsip/bsip_2d.csv`` — identified planar BSIPs of the ``bsip`` stage: rows
   ``upper_arm`` and ``forearm`` (column ``segment``), columns ``length_m, com_m, mass_kg,
   inertia_kgm2`` and optional ``*_stderr`` twins.
-* the reference (``experimental``) push as a planar time table, for the A/B comparisons and the
-  initial wheel speed of scenario B. Recognised columns (any subset, ``time_s`` required):
-  ``q_torso_deg, q_shoulder_deg, q_elbow_deg, q_wrist_deg, q_wheel_deg``, ``qd_wheel_rad_s``
-  (else the speed is differentiated from ``q_wheel_deg``), ``tau_shoulder_nm, tau_elbow_nm,
-  tau_wrist_nm`` (net joint torques, flexion positive), ``force_tangential_n, force_normal_n``
-  (hand on rim, rim frame) and ``chair_speed_m_s``.
+* the reference (``experimental``) push as a planar time table — the ``invdyn`` stage's
+  ``push_2d.csv`` — for the A/B comparisons and the initial wheel speed of scenario B. Time
+  ``time_s`` from push start is required; any subset of the other quantities is used, each
+  found under the first of its accepted names (:data:`REFERENCE_ALIASES`): planar angles
+  (``q_t_deg`` or ``q_torso_deg``, …), wheel speed (``qd_wc_rad_s``; else differentiated from
+  the wheel angle), net joint torques flexion-positive (the lab's reference torques
+  ``tau_<joint>_reference_nm`` first, as the thesis compared with Visual3D's, else
+  ``tau_<joint>_nm``), hand force in the rim frame (``force_tangential_n``,
+  ``force_normal_n``) and ``chair_speed_m_s``.
 
 Malformed files raise :class:`~handrim.errors.InputError` naming the file, line and problem.
 """
@@ -28,9 +31,22 @@ from handrim.models.parameters import Segment2D
 BSIP2D_SEGMENTS = ("upper_arm", "forearm")
 BSIP2D_COLUMNS = ("length_m", "com_m", "mass_kg", "inertia_kgm2")
 
-REFERENCE_COLUMNS = ("q_torso_deg", "q_shoulder_deg", "q_elbow_deg", "q_wrist_deg", "q_wheel_deg",
-                     "qd_wheel_rad_s", "tau_shoulder_nm", "tau_elbow_nm", "tau_wrist_nm",
-                     "force_tangential_n", "force_normal_n", "chair_speed_m_s")
+#: canonical name -> accepted column names, in order of preference
+REFERENCE_ALIASES = {
+    "q_torso_deg": ("q_torso_deg", "q_t_deg"),
+    "q_shoulder_deg": ("q_shoulder_deg", "q_s_deg"),
+    "q_elbow_deg": ("q_elbow_deg", "q_e_deg"),
+    "q_wrist_deg": ("q_wrist_deg", "q_w_deg"),
+    "q_wheel_deg": ("q_wheel_deg", "q_wc_deg"),
+    "qd_wheel_rad_s": ("qd_wheel_rad_s", "qd_wc_rad_s"),
+    "tau_shoulder_nm": ("tau_shoulder_reference_nm", "tau_shoulder_nm"),
+    "tau_elbow_nm": ("tau_elbow_reference_nm", "tau_elbow_nm"),
+    "tau_wrist_nm": ("tau_wrist_reference_nm", "tau_wrist_nm"),
+    "force_tangential_n": ("force_tangential_n",),
+    "force_normal_n": ("force_normal_n",),
+    "chair_speed_m_s": ("chair_speed_m_s",),
+}
+REFERENCE_COLUMNS = tuple(REFERENCE_ALIASES)
 
 
 def read_bsip_2d(path: str | Path) -> tuple[dict[str, Segment2D], dict[str, dict[str, float]]]:
@@ -84,6 +100,7 @@ class ReferencePush:
     path: Path
     t: np.ndarray
     columns: dict[str, np.ndarray] = field(default_factory=dict)
+    sources: dict[str, str] = field(default_factory=dict)   # canonical name -> column read
 
     @property
     def duration(self) -> float:
@@ -130,5 +147,15 @@ def read_reference_push(path: str | Path) -> ReferencePush:
     t = arr[:, header.index("time_s")]
     if np.any(np.diff(t) <= 0):
         raise InputError(path, "time_s must increase strictly")
-    cols = {c: arr[:, header.index(c)] for c in REFERENCE_COLUMNS if c in header}
-    return ReferencePush(path, t - t[0], cols)
+    cols: dict[str, np.ndarray] = {}
+    sources: dict[str, str] = {}
+    for canonical, names in REFERENCE_ALIASES.items():
+        for name in names:
+            if name in header:
+                values = arr[:, header.index(name)]
+                if np.all(np.isnan(values)):
+                    continue
+                cols[canonical] = values
+                sources[canonical] = name
+                break
+    return ReferencePush(path, t - t[0], cols, sources)
