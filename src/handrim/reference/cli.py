@@ -28,6 +28,7 @@ GENERATORS: dict[str, tuple[str, str]] = {
                "wcB003 Biodex exports (isometric + isokinetic, shoulder and elbow)"),
     "literature": ("handrim.reference.literature:generate",
                    "literature inputs of the torque stage (passive, wrist, torso)"),
+    "push": ("handrim.reference.push:generate", "wcB003 reference first push (kinematics, handrim kinetics, 3D torques)"),
 }
 
 
