@@ -135,3 +135,19 @@ def test_cli_bad_input_exits_2(tmp_path, input_files, capsys):
                    "--bsip", str(bad), "--no-pdf"])
     assert rc == 2
     assert "bsip_2d.csv" in capsys.readouterr().err
+
+
+def test_warm_resolve_at_another_seat(problem_inputs, default_config):
+    """One built NLP serves another seat: a warm re-solve 1 cm forward verifies and is fast in
+    iterations; an unreachable seat is reported, not raised."""
+    from handrim.predictive.solve import resolve_at_seat
+
+    base = solve_scenario(problem_inputs, resolve_scenario(default_config["predictive"], "B"))
+    status, sol, rep, reason = resolve_at_seat(base, (0.01, 0.0))
+    assert status == "solved", reason
+    assert sol.warm_started and sol.iterations <= 10
+    assert rep.verified
+    m = base.problem.model
+    assert np.max(np.abs(np.array(m.constraints(sol.X[0:4, 0], sol.p[:2])))) < 1e-10  # closure at the new seat
+    status, sol, rep, reason = resolve_at_seat(base, (0.0, 0.4))
+    assert status == "infeasible" and "reach" in reason

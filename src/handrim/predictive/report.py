@@ -125,7 +125,8 @@ def _series_axes(pdf: ReportPdf, title: str, panels: Sequence[tuple[str, str, st
         ax.set_title(ptitle)
         ax.set_xlabel("time (s)")
         ax.set_ylabel(ylabel)
-        ax.legend(loc="best")
+    if len(axes) and axes[0].lines:
+        axes[0].legend(loc="upper left", framealpha=0.8)  # one legend per page (fixed place: fast)
     for ax in axes[n:]:
         ax.axis("off")
     text = note
@@ -152,7 +153,7 @@ def _verification_page(pdf: ReportPdf, name: str, s: dict | None) -> None:
         axes[0].set_xlabel("time (s)")
         axes[0].set_ylabel("max joint-angle deviation in interval (rad)")
         axes[0].set_title("Per-interval re-integration error (CVODES) on the final mesh")
-        axes[0].legend()
+        axes[0].legend(loc="upper right")
     else:
         axes[0].text(0.5, 0.5, f"no verification: {s['status']}\n{s.get('reason', '')}", ha="center", wrap=True)
         axes[0].axis("off")
@@ -195,7 +196,7 @@ def _scaling_page(pdf: ReportPdf, name: str, s: dict, t: pd.DataFrame) -> None:
     for ax, title in zip(axes, ("velocity scaling τV", "angle scaling τA", "active torque / its peak")):
         ax.set_title(title)
         ax.set_xlabel("time (s)")
-        ax.legend()
+    axes[0].legend(loc="lower left")
     pdf.save(fig, f"Torque–velocity–angle scaling, {s.get('label', name)} (Fig. 5.3 analogue)")
 
 
@@ -234,10 +235,12 @@ def seat_sets(results: dict) -> tuple[dict, dict]:
     return vert, hor
 
 
-def _seat_pages(pdf: ReportPdf, results: dict) -> None:
+def _seat_pages(pdf: ReportPdf, results: dict, own: str | None = None) -> None:
+    """Figs. 5.9–5.12 analogues; with ``own`` only the seat set(s) ``own`` belongs to, without the
+    all-seat overview pages (those are in the seat-table report)."""
     vert, hor = seat_sets(results)
     for title_set, group, f_torque, f_force in (("vertical", vert, "5.9", "5.10"), ("horizontal", hor, "5.11", "5.12")):
-        if not group:
+        if not group or (own is not None and own not in group):
             continue
         net = [(j, f"net_{j}_nm", None, "net torque (N·m)") for j in JOINTS]
         _series_axes(pdf, f"Net joint torques, {title_set} seat positions (Fig. {f_torque} analogue)", net, group, None)
@@ -246,6 +249,8 @@ def _seat_pages(pdf: ReportPdf, results: dict) -> None:
                   ("chair speed", "chair_speed_m_s", None, "speed (m/s)")]
         _series_axes(pdf, f"Hand force and chair speed, {title_set} seat positions (Fig. {f_force} analogue)",
                      panels, group, None, ncols=3)
+    if own is not None:
+        return
     allseats = [(j, f"q_{j}_deg", None, "angle (deg)") for j in ("torso", "shoulder", "elbow", "wrist", "wheel")]
     _series_axes(pdf, "Joint angles, all seat positions", allseats, results, None, ncols=3)
     act = [(j, f"act_{j}_nm", None, "activation torque (N·m)") for j in JOINTS]
@@ -270,7 +275,7 @@ def write_scenario_report(pdf_path: str | Path, name: str, family: dict[str, Pat
         if kind == "submaximal":
             _submaximal_pages(pdf, results, ref, name)
         else:
-            _seat_pages(pdf, results)
+            _seat_pages(pdf, results, own=name)
         _verification_page(pdf, name, own_summary)
         if own_summary and "results" in own_summary:
             _comparison_page(pdf, name, own_summary)

@@ -144,3 +144,36 @@ def time_weight_check(tr: Collocation, sol: OCPSolution, p: np.ndarray, factor: 
             "push_time_at_factor_s": other.tf if other.success else None,
             "change_ms": 1e3 * dt if other.success else None,
             "below_1ms": bool(other.success and abs(dt) < 1e-3)}
+
+
+def resolve_at_seat(result: ScenarioResult, seat_offset_m: tuple[float, float], warm_from: OCPSolution | None = None,
+                    verify: bool = True) -> tuple[str, OCPSolution | None, VerificationReport | None, str]:
+    """Re-solve a solved scenario at another seat offset on the same built NLP (the seat offset is
+    an NLP parameter), warm-started from ``warm_from`` (default: the scenario's own solution).
+
+    Returns ``(status, solution, verification, reason)`` with the statuses of this module. This is
+    the building block of seat sweeps: walk a grid from a solved seat, each solve warm from its
+    neighbour (primal + dual), and verify each point independently.
+    """
+    if result.transcription is None or result.solution is None or not result.solution.success:
+        return "error", None, None, "the base scenario has no solution to start from"
+    pb = result.problem
+    p = pb.parameters(seat_offset_m=seat_offset_m, time_weight=float(result.solution.p[2]))
+    try:
+        pb.check_reach(p)
+    except InfeasibleScenario as exc:
+        return "infeasible", None, None, str(exc)
+    tr = result.transcription
+    tr.prepare_warm()
+    sol = tr.solve(p, warm=warm_from or result.solution)
+    if not sol.success:
+        return "failed", sol, None, f"IPOPT: {sol.status} ({sol.reason})"
+    if not verify:
+        return "solved", sol, None, "optimal (not verified)"
+    ver_cfg = result.settings.verification
+    verifier = Verifier(pb.ocp, sol.mesh.degree, rtol=float(ver_cfg.get("rtol", 1e-10)), atol=float(ver_cfg.get("atol", 1e-10)))
+    rep = verifier.verify(sol, deviation_tol=float(ver_cfg.get("deviation_tol_rad", 1e-4)),
+                          drift_tol=float(ver_cfg.get("drift_tol_m", 1e-8)))
+    if rep.verified:
+        return "solved", sol, rep, "optimal and verified"
+    return "unverified", sol, rep, "; ".join(rep.reasons)
