@@ -20,6 +20,7 @@ validate(config, "workflow/schemas/config.schema.yaml")
 include: "workflow/rules/common.smk"
 include: "workflow/rules/torque.smk"
 include: "workflow/rules/bsip.smk"
+include: "workflow/rules/invdyn.smk"
 include: "workflow/rules/predictive.smk"
 
 

@@ -24,6 +24,11 @@ bsip:
   uncertainty:
     bootstrap_replicates: 200
 
+invdyn:
+  threshold_n: 15.0            # push phase: resultant hand force above this (the thesis's rule)
+  torque_cutoff_hz: 8.0        # zero-lag 4th-order Butterworth on the 2D and the reference torques alike
+  kinematics_cutoff_hz: 8.0    # same filter on the 3D angles before projection and differentiation
+
 predictive:                    # scenarios A, B and the seat set are defined (with every default) in the schema
   mesh:
     tolerance_rad: 1.0e-5      # refine until each interval's re-integration error is below this

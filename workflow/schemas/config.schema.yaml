@@ -355,6 +355,53 @@ properties:
             type: number
             exclusiveMinimum: 0
             default: 0.02
+  invdyn:
+    description: >-
+      Stage `invdyn` — inverse-dynamics validation of the 2D projected model against the subject's
+      reference 3D push (SPEC §6, thesis §3.3); also writes push_2d.csv for stage predictive. An
+      empty section reproduces the stage as documented in handrim.invdyn.
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      threshold_n:
+        description: Push phase = the run of samples whose resultant hand force exceeds this (N; the thesis used 15 N).
+        type: number
+        exclusiveMinimum: 0
+        default: 15.0
+      filter_order:
+        description: >-
+          Order of the zero-lag Butterworth low-pass as a whole (forward + backward passes of a filter
+          of half this order; the design frequency is corrected so the whole filter is -3 dB at the
+          cut-off). The thesis used a zero-lag 4th-order filter.
+        type: integer
+        minimum: 2
+        multipleOf: 2
+        default: 4
+      torque_cutoff_hz:
+        description: Cut-off (Hz) of the filter applied alike to the 2D joint torques and to the lab's reference torques (the thesis does not state its value).
+        type: number
+        exclusiveMinimum: 0
+        default: 8.0
+      kinematics_cutoff_hz:
+        description: Cut-off (Hz) of the same filter applied to the 3D joint angles before projection and differentiation; null = no smoothing (not usable with measured data).
+        type: [number, "null"]
+        exclusiveMinimum: 0
+        default: 8.0
+      force_cutoff_hz:
+        description: Cut-off (Hz) applied to the handrim forces and moments at their own rate before resampling onto the kinematic samples; null = none. Push detection always uses the raw resultant.
+        type: [number, "null"]
+        exclusiveMinimum: 0
+        default: 20.0
+      hand_moment:
+        description: Include the grip's free moment (hub moment minus the moment of the hand force about the hub) in the 2D inverse dynamics; false = force only, as in the thesis.
+        type: boolean
+        default: true
+      push_2d_rate_hz:
+        description: Sample rate (Hz) of push_2d.csv's uniform grid from push start to push end; null = the kinematics rate.
+        type: [number, "null"]
+        exclusiveMinimum: 0
+        default: null
   predictive:
     description: >-
       Stage `predictive` — direct-collocation optimal control of the first push (SPEC §7). Shared

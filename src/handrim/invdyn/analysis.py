@@ -59,7 +59,7 @@ from .settings import InvdynSettings
 from .signal import PushWindow, derivatives, detect_push, zero_lag_lowpass
 
 __all__ = ["JOINTS", "PARAMETER_SETS", "InvdynResult", "ParameterSet", "ReferenceTorque", "analyse",
-           "inverse_dynamics_2d", "parameter_sets", "reference_flexor_torques"]
+           "hand_load_2d", "inverse_dynamics_2d", "parameter_sets", "reference_flexor_torques"]
 
 JOINTS = ("torso", "shoulder", "elbow", "wrist")
 #: parameter-set key → (label, column suffix in torques.csv)
@@ -155,6 +155,24 @@ def inverse_dynamics_2d(model: OpenChain2D, q: np.ndarray, qd: np.ndarray, qdd: 
     if free_moment_z is not None:
         tau = tau - np.outer(free_moment_z, HAND_ANGLE_GRADIENT)
     return tau
+
+
+def hand_load_2d(force_w: np.ndarray, moment_w: np.ndarray, contact_in_plane: np.ndarray, camber: float
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """From the wheel-frame hand-on-rim force and hub moment (N, 3) and the contact point in the
+    wheel plane relative to the hub (N, 2) to the 2D model's load: ``(force_2d, free_z, rim)`` =
+    sagittal force of the rim on the hand (N, 2), the grip's free moment on the hand about lab z
+    (N,), and the hand-on-rim (tangential, normal, axial) components (N, 3)."""
+    c = np.column_stack([contact_in_plane, np.zeros(len(contact_in_plane))])
+    free_w = moment_w - np.cross(c, force_w)
+    R_w = wheel_frame_rotation(camber)
+    force_on_hand = -(force_w @ R_w.T)
+    free_on_hand = -(free_w @ R_w.T)
+    alpha = np.arctan2(contact_in_plane[:, 0], contact_in_plane[:, 1])
+    e_r = np.column_stack([np.sin(alpha), np.cos(alpha)])
+    e_t = np.column_stack([np.cos(alpha), -np.sin(alpha)])
+    rim = np.column_stack([np.sum(force_w[:, :2] * e_t, axis=1), np.sum(force_w[:, :2] * e_r, axis=1), force_w[:, 2]])
+    return force_on_hand[:, :2], free_on_hand[:, 2], rim
 
 
 # ------------------------------------------------------------------------------------------
@@ -268,18 +286,7 @@ def analyse(recording: PushRecording, bsip3d: Bsip3D, session: Session, identifi
         raise InputError(kinetics.path, f"cannot filter the handrim kinetics: {exc}") from None
     load_spline = CubicSpline(kinetics.t, load_f, axis=0)
     load = load_spline(t)
-    F_w, M_w = load[:, :3], load[:, 3:]
-    c = np.column_stack([fk.contact_in_plane, np.zeros(t.size)])
-    M_free_w = M_w - np.cross(c, F_w)
-    R_w = wheel_frame_rotation(recording.camber_rad)
-    force_on_hand = -(F_w @ R_w.T)
-    free_on_hand = -(M_free_w @ R_w.T)
-    force_2d = force_on_hand[:, :2]
-    free_z = free_on_hand[:, 2]
-    alpha = fk.contact_angle
-    e_r = np.column_stack([np.sin(alpha), np.cos(alpha)])
-    e_t = np.column_stack([np.cos(alpha), -np.sin(alpha)])
-    rim = np.column_stack([np.sum(F_w[:, :2] * e_t, axis=1), np.sum(F_w[:, :2] * e_r, axis=1), F_w[:, 2]])
+    force_2d, free_z, rim = hand_load_2d(load[:, :3], load[:, 3:], fk.contact_in_plane, recording.camber_rad)
 
     # --- 4. 2D inverse dynamics
     sets = parameter_sets(bsip3d, session, identified)

@@ -6,9 +6,9 @@ half the order run forwards and backwards (``scipy.signal.filtfilt``), so the ph
 and the attenuation doubles; the order counts both passes. Because the two passes also lower
 the −3 dB point, the single-pass design frequency is raised so that the *whole* filter has
 |H| = 1/√2 exactly at the stated cut-off: with the bilinear transform,
-``tan(π f_design/fs) = tan(π f_c/fs) / (√2 − 1)^(1/order)``. Edges are padded by odd reflection
-(filtfilt's default, pad length 3 × the filter length) — the record should extend a little
-beyond the window of interest, as a lab's does.
+``tan(π f_design/fs) = tan(π f_c/fs) / (√2 − 1)^(1/order)``. Edges are handled by extending
+the record with a quadratic fitted to its ends (see :func:`zero_lag_lowpass`); the record
+should still extend a little beyond the window of interest, as a lab's does.
 
 Push detection. The push is the longest-lived contiguous run of samples whose resultant hand
 force exceeds the threshold (15 N in the thesis) — precisely, the run containing the force
@@ -59,16 +59,40 @@ def zero_lag_gain(order: int, cutoff_hz: float, fs_hz: float, f_hz) -> np.ndarra
     return np.abs(h) ** 2
 
 
+def _quadratic_extension(x: np.ndarray, n_pad: int, n_fit: int) -> np.ndarray:
+    """``x`` (N, ...) extended at both ends by ``n_pad`` samples of the least-squares quadratic
+    through its first/last ``n_fit`` samples."""
+    flat = x.reshape(x.shape[0], -1)
+    k = np.arange(n_fit, dtype=float)
+    V = np.vander(k, 3)
+    before = np.arange(-n_pad, 0, dtype=float)
+    after = np.arange(n_fit, n_fit + n_pad, dtype=float)
+    head = np.vander(before, 3) @ np.linalg.lstsq(V, flat[:n_fit], rcond=None)[0]
+    tail = np.vander(after, 3) @ np.linalg.lstsq(V, flat[-n_fit:], rcond=None)[0]
+    out = np.concatenate([head, flat, tail])
+    return out.reshape((out.shape[0],) + x.shape[1:])
+
+
 def zero_lag_lowpass(x, fs_hz: float, cutoff_hz: float | None, order: int = 4) -> np.ndarray:
-    """Zero-lag Butterworth low-pass along axis 0 (``cutoff_hz=None`` returns a copy)."""
+    """Zero-lag Butterworth low-pass along axis 0 (``cutoff_hz=None`` returns a copy).
+
+    Edges: the record is extended at each end by the least-squares quadratic through its
+    first/last ten samples (over four periods of the design frequency, so that the start-up
+    transients have died out before the data begin) before the two passes, and trimmed after.
+    filtfilt's default odd reflection keeps the slope but forces the curvature to zero at the
+    edges, which inverse dynamics turns into a torque error (the torso, with its large inertia,
+    shows it first); the quadratic keeps the acceleration."""
     x = np.asarray(x, dtype=float)
     if cutoff_hz is None:
         return x.copy()
-    b, a, _ = butterworth_design(order, cutoff_hz, fs_hz)
-    padlen = 3 * max(len(a), len(b))
-    if x.shape[0] <= padlen:
-        raise ValueError(f"{x.shape[0]} samples are too few for the zero-lag filter (need more than {padlen})")
-    return filtfilt(b, a, x, axis=0, padtype="odd", padlen=padlen)
+    b, a, f_design = butterworth_design(order, cutoff_hz, fs_hz)
+    n_pad = max(3 * len(a), int(math.ceil(4.0 * fs_hz / f_design)))  # the transients die out well inside
+    n_fit = 10
+    if x.shape[0] < max(n_fit, 8):
+        raise ValueError(f"{x.shape[0]} samples are too few for the zero-lag filter (need at least {n_fit})")
+    ext = _quadratic_extension(x, n_pad, n_fit)
+    y = filtfilt(b, a, ext, axis=0, padtype=None)
+    return y[n_pad:n_pad + x.shape[0]]
 
 
 def derivatives(t, x) -> tuple[np.ndarray, np.ndarray, object]:
