@@ -2,8 +2,8 @@
 
 Finding (thesis §3.2): the identified segment lengths equal the mean projected lengths. Here:
 with the default weights (1° ↔ 1 cm) they agree within 1 mm, and the angles-fixed limit of the
-kinematic step is exactly the Gram-weighted mean, which is the plain mean within 0.5 mm
-because the elbow angle barely changes.
+kinematic step is exactly the Gram-weighted mean, which differs from the plain mean only by the
+covariance of cos q_e with the length fluctuations (below 0.5 mm here).
 """
 
 from __future__ import annotations

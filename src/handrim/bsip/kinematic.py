@@ -18,8 +18,11 @@ Relation to the mean projected lengths. With the angles held at the projected on
 the chain's wrist error is ``(L_UA - l_UA(t)) u_UA + (L_FA - l_FA(t)) u_FA`` (u: projected
 segment directions, l: projected lengths), so L is the Gram-weighted mean
 ``(Σ G_t)⁻¹ Σ G_t l(t)`` with ``G_t = [[1, cos q_e], [cos q_e, 1]]`` (:func:`gram_weighted_lengths`).
-When the elbow angle varies little, G_t is nearly constant and this is the plain mean: the
-thesis's finding. Letting the angles move (finite s_q/s_p) lets the chain bend to reach the
+It differs from the plain mean l̄ only by ``(Σ G_t)⁻¹ Σ (G_t − Ḡ)(l(t) − l̄)``, the covariance of
+cos q_e with the length fluctuations - a product of two small variations, so the identified
+lengths are the mean projected lengths to second order: the thesis's finding.
+
+Letting the angles move (finite s_q/s_p) lets the chain bend to reach the
 wrist with shorter segments; the report's weight study shows how far L moves.
 """
 

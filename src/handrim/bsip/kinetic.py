@@ -84,6 +84,7 @@ class KineticFit:
     prior_mean: np.ndarray
     prior_sd: np.ndarray
     data_only_pi: np.ndarray  # minimum-norm unregularised least squares (scaled), for reference
+    data_only_rms_n: float = float("nan")  # RMS of |A π - f̂| of that unbounded, prior-free fit
     success: bool = True
 
 
@@ -221,6 +222,7 @@ def fit(A: np.ndarray, f: np.ndarray, prior_mean: np.ndarray, settings: KineticS
     at_bound = [n for n, v, a, z in zip(PHYSICAL_NAMES, phys, plo, phi) if min(v - a, z - v) <= 1e-9 * max(z - a, 1)]
     force = np.einsum("nij,j->ni", A, pi)
     rms = float(np.sqrt(np.mean(np.sum((force - f) ** 2, axis=1))))
+    rms0 = float(np.sqrt(np.mean(np.sum((np.einsum("nij,j->ni", A, data_only) - f) ** 2, axis=1))))
     return KineticFit(pi=pi, physical=phys, force=force, residual_rms_n=rms, sigma_f=sigma_f, path=path,
                       at_bound=at_bound, prior_mean=np.asarray(prior_mean, dtype=float), prior_sd=sd,
-                      data_only_pi=data_only, success=True)
+                      data_only_pi=data_only, data_only_rms_n=rms0, success=True)

@@ -109,7 +109,7 @@ def _motion_page(pdf: ReportPdf, res) -> None:
         ax.set_xlabel(xl)
         ax.set_ylabel("y up (m)")
     ax_s.set_title("sagittal view (x–y)")
-    ax_f.set_title("frontal view (z–y), seen from the front")
+    ax_f.set_title("frontal view (z–y), seen from behind")
     ax_s.legend(loc="lower left", fontsize=7)
     ax_f.legend(loc="upper left", fontsize=6)
     deg = np.degrees
@@ -217,9 +217,11 @@ def _kinematic_page(pdf: ReportPdf, res) -> None:
         f"{m[1] * 1e3:.2f} mm (differences {1e3 * (L[0] - m[0]):+.2f} / {1e3 * (L[1] - m[1]):+.2f} mm).",
         "Why the mean: with the chain's angles held at the projected ones, the wrist error is (L_UA − l_UA(t)) u_UA + "
         "(L_FA − l_FA(t)) u_FA (l: projected lengths, u: projected segment directions), so the best L is the "
-        "Gram-weighted mean (Σ G_t)⁻¹ Σ G_t l(t), G_t = [[1, cos q_e], [cos q_e, 1]]. The elbow angle changes "
-        f"little over the push (projected q_e {np.degrees(r.data.q[:, 2]).min():.1f}–{np.degrees(r.data.q[:, 2]).max():.1f}°), "
-        "so G_t is almost constant and the weighted mean is the plain mean (last row).",
+        "Gram-weighted mean (Σ G_t)⁻¹ Σ G_t l(t), G_t = [[1, cos q_e], [cos q_e, 1]]. It differs from the plain mean l̄ "
+        "only by (Σ G_t)⁻¹ Σ (G_t − Ḡ)(l(t) − l̄), the covariance of cos q_e with the length fluctuations: a product "
+        f"of two small variations (projected q_e {np.degrees(r.data.q[:, 2]).min():.1f}–{np.degrees(r.data.q[:, 2]).max():.1f}°, "
+        f"lengths within ±{1e3 * max(np.ptp(r.data.lengths['upper_arm']), np.ptp(r.data.lengths['forearm'])) / 2:.1f} mm "
+        "of their means), here below half a millimetre (last row).",
         "Letting the angles move (smaller position scale) lets the chain bend its joints to follow the wrist with "
         "slightly shorter segments; the identified lengths then drift below the means by up to ~3 mm. The thesis's "
         "finding (identified = mean) holds whenever one degree of angle mismatch weighs at least as much as about a "
@@ -349,24 +351,27 @@ def _sensitivity_page(pdf: ReportPdf, res) -> None:
                      f"{s['upper_arm_mass_kg']:.3f}", f"{s['upper_arm_inertia_kgm2']:.5f}",
                      f"{s['forearm_length_m'] * 1e3:.1f}", f"{s['forearm_com_m'] * 1e3:.1f}",
                      f"{s['forearm_mass_kg']:.3f}", f"{s['forearm_inertia_kgm2']:.5f}",
-                     f"{s['wrist_position_rmse_m'] * 1e3:.2f}", f"{s['wrist_force_rmsd_n']:.3f}"])
+                     f"{s['wrist_position_rmse_m'] * 1e3:.2f}", f"{s['wrist_force_rmsd_n']:.3f}",
+                     f"{s['unbounded_force_rmsd_n']:.3f}"])
     sens = res.settings.sensitivity
     notes = [
         f"Lateral offset ±{sens.lateral_offset_delta_m * 100:g} cm: the 3D run starts from the posture nearest to Table "
         "B.2 (least squares in the 7 arm angles, torso fixed) whose contact lies on the rim of a wheel plane shifted by "
         "that amount ('adjust' = the largest angle change). Torso length "
-        f"±{sens.torso_length_delta_m * 100:g} cm: changed in the 3D model and in the 2D chain; the Table B.2 posture "
-        "is projected onto the closure again, which also moves the wheel plane (its offset is listed).",
+        f"±{sens.torso_length_delta_m * 100:g} cm: changed in the 3D model and in the 2D chain, from the posture nearest "
+        "to Table B.2 that keeps the hand on the rim and the wheel plane at its baseline offset (one factor at a time).",
         "Each variant reruns the simulation and both identification steps (no bootstrap). Lengths follow the mean "
-        "projected lengths; the kinetic parameters the data determine only in combination (COM, I) move most, and an "
-        "inertia at 0 means the bound I ≥ 0 is active.",
+        "projected lengths; the kinetic parameters the data determine only in combination (COM, I) move most. An "
+        "inertia at 0 means the bound I ≥ 0 is active: the wrist force of that run asks for an apparent inertia below "
+        "zero at plausible masses, and the mass moves off its prior to keep I ≥ 0. 'unbounded RMSD': force misfit of the "
+        "unbounded, prior-free least squares - how well any 2D chain can reproduce that run's projected force.",
     ]
     if not res.settings.sensitivity.enabled:
         notes = ["Sensitivity study disabled in the configuration (bsip.sensitivity.enabled: false)."]
     cols = ["variant", "offset\n(cm)", "torso\n(m)", "adjust\n(°)", "L_UA\n(mm)", "COM_UA\n(mm)", "m_UA\n(kg)",
-            "I_UA\n(kg·m²)", "L_FA\n(mm)", "COM_FA\n(mm)", "m_FA\n(kg)", "I_FA\n(kg·m²)", "wrist RMSE\n(mm)",
-            "force RMSD\n(N)"]
-    widths = [0.12] + [0.0677] * 13
+            "I_UA\n(kg·m²)", "L_FA\n(mm)", "COM_FA\n(mm)", "m_FA\n(kg)", "I_FA\n(kg·m²)", "wrist\nRMSE (mm)",
+            "force\nRMSD (N)", "unbounded\nRMSD (N)"]
+    widths = [0.12] + [0.0628] * 14
     _tables_page(pdf, "Sensitivity: lateral wheel-plane offset and torso length", [(cols, rows, widths)], notes,
                  [1.2, 1.0], fontsize=7.0)
 

@@ -4,8 +4,10 @@
   the Table B.2 posture): shifted by ±δ, the 3D run starts from the posture nearest to Table
   B.2 whose hand sits on the rim of the shifted plane (:func:`~handrim.bsip.projection.posture_with_lateral_offset`).
 * Torso length (hip to shoulder; an average of a marker distance in the thesis, Table B.1
-  footnote): changed by ±δ in the 3D model *and* in the 2D chain; the Table B.2 posture is
-  projected onto the rim closure again by the models package.
+  footnote): changed by ±δ in the 3D model *and* in the 2D chain, starting from the posture
+  nearest to Table B.2 that keeps the hand on the rim *and* the wheel plane at its baseline
+  offset (one factor at a time: re-projecting Table B.2 alone would also move the plane by
+  about as much as the torso change).
 
 Each variant reruns the 3D simulation and both identification steps (no bootstrap, no weight
 study) with the same settings.
@@ -44,6 +46,8 @@ def variant_row(name: str, label: str, result: Identification, change: dict[str,
     row["wrist_position_rmse_m"] = q["wrist_position_rmse_m"]
     row["joint_angle_rmsd_deg"] = q["joint_angle_rmsd_deg"]
     row["wrist_force_rmsd_n"] = q["wrist_force_rmsd_n"]
+    row["unbounded_force_rmsd_n"] = result.kinetic_fit.data_only_rms_n
+    row["bounds_active"] = " ".join(result.kinetic_fit.at_bound)
     return row
 
 
@@ -68,7 +72,13 @@ def sensitivity_rows(bsip: Bsip3D, session: Session, settings: BsipSettings, bas
         d = sign * sens.torso_length_delta_m
         torso = dataclasses.replace(bsip.torso, length_m=bsip.torso.length_m + d)
         changed = dataclasses.replace(bsip, torso=torso)
-        res = run_identification(changed, session, settings, with_bootstrap=False, with_weight_study=False)
-        rows.append(variant_row(f"torso_length_{'minus' if sign < 0 else 'plus'}", f"torso length {d * 100:+.0f} cm",
-                                res, {"lateral_offset_change_m": 0.0, "torso_length_change_m": d}))
+        # one factor at a time: the wheel plane stays where it was (re-projecting Table B.2 alone would move it)
+        posture = posture_with_lateral_offset(Equivalent3D(changed, session), z0)
+        res = run_identification(changed, session, settings, initial_angles=posture, with_bootstrap=False,
+                                 with_weight_study=False)
+        delta = np.degrees(posture.vector() - base_model.reference.vector())
+        row = variant_row(f"torso_length_{'minus' if sign < 0 else 'plus'}", f"torso length {d * 100:+.0f} cm",
+                          res, {"lateral_offset_change_m": 0.0, "torso_length_change_m": d})
+        row["initial_adjustment_max_deg"] = float(np.abs(delta).max())
+        rows.append(row)
     return rows

@@ -78,15 +78,15 @@ def identifiable_note(result: Identification, segment: str) -> str:
     no = [names[q] for q, e in est.items() if e.identifiable == "no"]
     parts = []
     if yes:
-        parts.append(f"{' '.join(yes)}: yes")
+        parts.append(f"{', '.join(yes)}: yes")
     if comb:
         prefix = ("ua_", "upper_arm.") if segment == "upper_arm" else ("forearm.",)
         labels = [c["label"] for c in result.combination_estimates
                   if c["identifiable"] and c["name"].startswith(prefix)]
-        parts.append(f"{' '.join(comb)}: only through {' and '.join(labels)}")
+        parts.append(f"{', '.join(comb)}: only through {' and '.join(labels)}")
     if no:
         rel = result.settings.kinetic.prior_relative_sd["mass"]
-        parts.append(f"{' '.join(no)}: no (set by the prior: 3D value +-{rel:.0%})")
+        parts.append(f"{', '.join(no)}: no (set by the prior: 3D value +-{rel:.0%})")
     m = result.mean_lengths[0 if segment == "upper_arm" else 1]
     L = result.segments[segment].length_m
     parts.append(f"length - mean projected length = {1e3 * (L - m):+.2f} mm")
