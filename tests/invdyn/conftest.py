@@ -11,9 +11,6 @@ from handrim.reference.push import PushDesign, synthesize
 
 ROOT = Path(__file__).resolve().parents[2]
 SUBJECT = ROOT / "raw_data" / "wcB003"
-PUSH = SUBJECT / "push"
-DATA = Path(__file__).parent / "data"
-BSIP_2D = DATA / "bsip_2d.csv"
 
 
 @pytest.fixture(scope="session")
@@ -30,9 +27,3 @@ def session():
 def planar_push():
     """The reference push made planar: no camber, the arm in the sagittal plane, no noise."""
     return synthesize(PushDesign().planar())
-
-
-@pytest.fixture(scope="session")
-def reference_push():
-    """The committed reference push's generator state (truth and exported values)."""
-    return synthesize()
