@@ -387,7 +387,6 @@ def window_summary(result: InvdynResult) -> dict[str, Any]:
     return {
         "push_file": rec.manifest_path.as_posix(),
         **w.to_dict(),
-        "start_time_s": w.start_s, "end_time_s": w.end_s,
         "kinetics_rate_hz": rec.kinetics.rate_hz, "kinematics_rate_hz": rec.kinematics.rate_hz,
         "kinematic_samples_in_window": int(inside.sum()),
         "initial_wheel_speed_rad_s": qd0, "initial_chair_speed_m_s": -result.wheel_radius_m * qd0,

@@ -35,12 +35,15 @@ remaining degree of freedom (the elbow's swivel about the shoulder-wrist line) f
 model's own dynamics under gravity and inertia with a weak postural spring-damper on the four
 arm angles towards the start posture (20 N·m/rad, 2 N·m·s/rad); without it the upper arm's
 tiny long-axis inertia lets the swivel run away late in the push. The index-3 DAE is integrated
-forwards and backwards from push start on the 100 Hz grid (closure projected every sample).
+forwards from hand contact on the 100 Hz grid (closure projected every sample), starting from the
+adjusted Table B.2 arm posture projected onto the closure at the contact's wheel angle with no
+swivel velocity; at push start the arm is within 0.5° of the Table B.2 posture.
 
 Hand load (prescribed in the wheel frame). Resultant ``R(s)`` over the contact, ``s`` the
 normalised push time: a sin² rise from hand contact (R = 0) and a sine fall to release (R = 0)
 joined at s = 0.45, placed so that R = 15 N exactly at s = 0 and s = 1 — the push is the
-15 N window, and hand contact starts ~59 ms before it and ends ~24 ms after it. Direction: 4°
+15 N window; hand contact starts 58 ms before it and ends 24 ms after it (the release is quick,
+and a longer contact would take the arm to full extension). Direction: 4°
 out of the wheel plane (outwards), and in the plane 32° ± 12° (cos 2πs) from the tangent towards
 the hub, so the force is more radial at contact and release; R's peak is scaled so that the
 tangential component peaks at 80 N (thesis: 81.5 N). A small free moment of the grip follows
@@ -543,12 +546,13 @@ def _readme(push: SynthesizedPush) -> str:
         f"(seed {d.seed}, fixed decimals), by `handrim generate-reference --only push` "
         "(`src/handrim/reference/push.py`); a test regenerates it byte for byte and the pipeline never calls "
         "the generator. The motion comes from the equivalent 3D model (Table B.1 segments) at "
-        f"{fmt(d.camber_deg, 0)}° camber, starting from the Table B.2 posture projected onto the rim: torso and "
+        f"{fmt(d.camber_deg, 0)}° camber, gripping the rim in the Table B.2 posture: torso and "
         f"wheel follow Table B.3's half-sines scaled to a {fmt(d.duration_s, 3)} s push (torso 36.1° → 55.9°, "
         f"wheel {fmt(d.wheel_start_deg, 2)}° → {fmt(d.wheel_end_deg, 1)}°) with the wheel already rolling at "
         f"{fmt(d.wheel_speed0_rad_s, 1)} rad/s ({fmt(speed0, 2)} m/s chair speed) at push start — the thesis "
         "does not state the measured speed; this is SPEC §6's assumption — and the arm's remaining swivel "
-        "follows the model's own dynamics with a weak postural spring. The hand load is prescribed in the wheel "
+        "follows the model's own dynamics with a weak postural spring (at push start the arm is within 0.5° of "
+        "Table B.2). The hand load is prescribed in the wheel "
         "frame: a bell-shaped resultant that crosses 15 N exactly at push start and push end (hand contact "
         f"begins {fmt(1000 * i['push_start_s'], 0)}\u00a0ms before the push and release comes "
         f"{fmt(1000 * (i['release_s'] - i['push_end_s']), 0)}\u00a0ms after it, so the 15 N rule selects the push), "
