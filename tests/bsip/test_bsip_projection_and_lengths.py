@@ -17,7 +17,6 @@ from handrim.bsip.kinematic import fit_lengths, gram_weighted_lengths, mean_proj
 from handrim.bsip.projection import posture_with_lateral_offset
 from handrim.bsip.settings import KinematicSettings
 from handrim.models import Equivalent3D
-from handrim.models._numeric import evaluate
 
 
 def test_projected_angles_have_exact_derivatives(projection):
@@ -58,7 +57,7 @@ def test_posture_for_a_shifted_wheel_plane(bsip, session):
     base = Equivalent3D(bsip, session)
     target = base.lateral_offset_m + 0.02
     posture = posture_with_lateral_offset(base, target)
-    P = evaluate(base.kinematics_open, posture.vector())[0]
+    P = np.array(base.kinematics_open(posture.vector()), dtype=float)
     assert np.hypot(P[0, 4], P[1, 4]) == pytest.approx(session.handrim_radius_m, abs=1e-12)
     assert P[2, 4] == pytest.approx(target, abs=1e-12)
     assert posture.torso == base.reference.torso

@@ -41,8 +41,8 @@ rule identify_bsip:
         subject_results("{subject}", "logs", "identify_bsip.log"),
     threads: 1
     resources:
-        mem_mb=1500,
-        runtime=20,
+        mem_mb=1000,
+        runtime=10,
     script:
         "../scripts/identify_bsip.py"
 

@@ -23,13 +23,31 @@ import casadi as ca
 import numpy as np
 
 from handrim.models import Bsip3D, OpenChain2D, PlanarParams, Segment2D, Session
-from handrim.models._numeric import evaluate_series
 
-__all__ = ["ARM_PARAMETERS", "ArmChain", "moment_parameters", "physical_parameters"]
+__all__ = ["ARM_PARAMETERS", "ArmChain", "map_series", "moment_parameters", "physical_parameters"]
 
 #: order of the moment-form arm parameters π used throughout the stage
 ARM_PARAMETERS = ("upper_arm.m", "upper_arm.mc", "upper_arm.I_o", "forearm.m", "forearm.mc", "forearm.I_o")
 SEGMENTS = ("upper_arm", "forearm")
+
+
+def map_series(fn: ca.Function, series: list[np.ndarray], constants: list[Any] = ()) -> list[np.ndarray]:
+    """Evaluate ``fn(series_1[k], ..., constants...)`` for every sample k (casadi ``map``).
+
+    ``series`` are (N, k_i) arrays, one row per sample, passed as the first inputs; ``constants``
+    follow. Returns one array per output with the sample index first: (N, rows) for column
+    outputs, (N, rows, cols) for matrix outputs.
+    """
+    arrs = [np.atleast_2d(np.asarray(x, dtype=float)) for x in series]
+    n = arrs[0].shape[0]
+    res = fn.map(n)(*[a.T for a in arrs], *[np.asarray(c, dtype=float) for c in constants])
+    res = res if isinstance(res, (tuple, list)) else [res]
+    out = []
+    for k, r in enumerate(res):
+        a = np.array(r, dtype=float)
+        rows, cols = fn.size_out(k)
+        out.append(a.T if cols == 1 else a.reshape(rows, n, cols).transpose(1, 0, 2))
+    return out
 
 
 def moment_parameters(upper_arm: Segment2D, forearm: Segment2D) -> np.ndarray:
@@ -74,7 +92,7 @@ class ArmChain:
     # ------------------------------------------------------------------ kinematics
     def wrist(self, q: np.ndarray, lengths: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Wrist position (N, 2) of angle series ``q`` (N, 3), with ∂/∂q (N, 2, 3) and ∂/∂L (N, 2, 2)."""
-        w, jq, jl, _ = evaluate_series(self._fk, [q], [np.asarray(lengths, dtype=float)], ["s", "c"])
+        w, jq, jl, _ = map_series(self._fk, [q], [np.asarray(lengths, dtype=float)])
         return w, jq, jl
 
     def joint_positions(self, q: np.ndarray, lengths: Any) -> np.ndarray:

@@ -24,8 +24,8 @@ import casadi as ca
 import numpy as np
 
 from handrim.models import Angles3D, Bsip3D, Equivalent3D, Plane, Prescribed3DResult, Session
-from handrim.models._numeric import evaluate_series
 
+from .chain import map_series
 from .settings import SimulationSettings
 
 __all__ = ["ProjectedData", "exact_planar_angles", "posture_with_lateral_offset", "project_run",
@@ -136,7 +136,7 @@ def project_run(model: Equivalent3D, run: Prescribed3DResult, plane: Plane | Non
     """Sagittal projection of a prescribed-motion run with exact planar-angle derivatives."""
     plane = plane or Plane.sagittal()
     pc = run.project(plane)
-    a, ad, add = evaluate_series(exact_planar_angles(model), [run.q, run.qd, run.qdd], [], ["s", "s", "s"])
+    a, ad, add = map_series(exact_planar_angles(model), [run.q, run.qd, run.qdd])
     a = np.unwrap(a, axis=0)
     a -= 2 * np.pi * np.round((a[:1] - _wrap(a[:1])) / (2 * np.pi))  # start in (-π, π]
     ref = np.stack([pc.angles[k] for k in ANGLE_NAMES], axis=1)
