@@ -110,3 +110,19 @@ def test_push_detection_ignores_short_runs_and_needs_a_push():
     # a record that starts inside the push starts the window at its first sample
     w2 = detect_push(t[60:], r[60:], 15.0)
     assert w2.start_s == pytest.approx(t[60]) and w2.start_index == 0
+
+
+def test_metrics_refine_peaks_between_samples():
+    from handrim.invdyn.analysis import comparison_metrics
+
+    t = np.arange(0.0, 0.35, 0.01)
+    ref = 20.0 - 100.0 * (t - 0.1234) ** 2  # parabolic peak between samples
+    model = 8.0 * np.sin(2 * np.pi * t / 0.35) + 0.5
+    m = comparison_metrics(t, ref + 1.0, ref)
+    assert m["rmsd_nm"] == pytest.approx(1.0) and m["correlation"] == pytest.approx(1.0)
+    assert m["peak_reference_nm"] == pytest.approx(20.0, abs=1e-9)
+    assert m["peak_time_reference_s"] == pytest.approx(0.1234, abs=1e-9)
+    assert m["peak_difference_nm"] == pytest.approx(1.0, abs=1e-9) and m["peak_time_difference_s"] == pytest.approx(0.0, abs=1e-9)
+    # a bipolar model against a flexor-peaked reference: compared with its own maximum
+    m2 = comparison_metrics(t, model, ref)
+    assert m2["peak_2d_nm"] == pytest.approx(8.5, abs=0.1)

@@ -207,19 +207,36 @@ def reference_flexor_torques(recording: PushRecording, torso_angle_at_torque_sam
 # ------------------------------------------------------------------------------------------
 # metrics
 # ------------------------------------------------------------------------------------------
+def _refined_peak(t: np.ndarray, x: np.ndarray, k: int) -> tuple[float, float]:
+    """Peak value and time from the parabola through the sample ``k`` and its neighbours (uniform
+    sampling), so that peak times are not quantised to the sample period; a peak on the first or
+    last sample is returned as is."""
+    if k == 0 or k == x.size - 1:
+        return float(x[k]), float(t[k])
+    a, b, c = x[k - 1], x[k], x[k + 1]
+    den = a - 2 * b + c
+    if den == 0:
+        return float(b), float(t[k])
+    delta = 0.5 * (a - c) / den  # in samples, within (-0.5, 0.5) at a strict extremum
+    h = t[k + 1] - t[k]
+    return float(b - 0.25 * (a - c) * delta), float(t[k] + delta * h)
+
+
 def comparison_metrics(t: np.ndarray, model: np.ndarray, reference: np.ndarray) -> dict[str, float]:
     """RMSD, Pearson r, peaks and their differences (model − reference).
 
     The reference's peak is its value of largest magnitude; the model's peak is its extreme of the
     same sign (its maximum for a flexor peak, its minimum for an extensor peak), so that a torque
-    with a flexor and an extensor phase (the elbow) is compared lobe for lobe."""
+    with a flexor and an extensor phase (the elbow) is compared lobe for lobe. Peak values and
+    times are refined by a parabola through the three samples around each extreme."""
     d = model - reference
     rmsd = float(np.sqrt(np.mean(d * d)))
     sm, sr = float(np.std(model)), float(np.std(reference))
     r = float(np.corrcoef(model, reference)[0, 1]) if sm > 0 and sr > 0 else float("nan")
     kr = int(np.argmax(np.abs(reference)))
     km = int(np.argmax(model)) if reference[kr] >= 0 else int(np.argmin(model))
-    pm, tm, pr, tr = float(model[km]), float(t[km]), float(reference[kr]), float(t[kr])
+    pm, tm = _refined_peak(t, model, km)
+    pr, tr = _refined_peak(t, reference, kr)
     return {"rmsd_nm": rmsd, "correlation": r, "peak_2d_nm": pm, "peak_reference_nm": pr, "peak_difference_nm": pm - pr,
             "peak_time_2d_s": tm, "peak_time_reference_s": tr, "peak_time_difference_s": tm - tr,
             "reference_range_nm": float(np.max(reference) - np.min(reference))}
