@@ -9,18 +9,13 @@ BSIP_OUTPUTS = ("bsip_2d.csv", "projected_3d.csv", "fit_quality.csv", "identifia
                 "summary.json", "bsip_identification.pdf")
 
 
-def bsip_synthetic_marker(wildcards):
-    """The subject's SYNTHETIC marker (decides the report's banner), if present."""
-    marker = Path(subject_raw(wildcards.subject, "SYNTHETIC"))
-    return [str(marker)] if marker.is_file() else []
-
-
 rule identify_bsip:
     """Two-step projection identification of the 2D body-segment parameters of one subject (SPEC §5)."""
     input:
         bsip=subject_raw("{subject}", "bsip_3d.csv"),
         session=subject_raw("{subject}", "session.yaml"),
-        markers=bsip_synthetic_marker,
+        # the subject's SYNTHETIC marker decides the report's banner (an input, so adding/removing it reruns)
+        markers=lambda wc: [m for m in [subject_raw(wc.subject, "SYNTHETIC")] if Path(m).is_file()],
         code=src("bsip", "models"),
     output:
         bsip_2d=subject_results("{subject}", "bsip", "bsip_2d.csv"),
