@@ -29,8 +29,11 @@ scaled from 0.5 s to the push duration T = 0.342 s (frequency 1/(2T)): the torso
 36.1° to 55.9°; the wheel rolls at ω0 = −2.6 rad/s at push start (0.79 m/s chair speed; the
 thesis does not state the measured speed, SPEC §6) and the Table B.3 half-sine adds what is
 needed to reach −76.8° at push end, so the wheel speed rises to −4.5 rad/s at mid-push and
-returns to ω0 at release, like B.3's motion superposed on steady rolling. The same analytic
-functions continue smoothly through the margins before and after the push. The arm's one
+returns to ω0 at push end, like B.3's motion superposed on steady rolling. (A wheel still
+speeding up at push end is not an option with this grip: the arm reaches full extension near
+−83° of wheel angle, so a monotonic speed-up to the same end angle would leave no room for the
+release.) The same analytic functions continue smoothly through the margins before and after
+the push. The arm's one
 remaining degree of freedom (the elbow's swivel about the shoulder-wrist line) follows the
 model's own dynamics under gravity and inertia with a weak postural spring-damper on the four
 arm angles towards the start posture (20 N·m/rad, 2 N·m·s/rad); without it the upper arm's
@@ -550,7 +553,9 @@ def _readme(push: SynthesizedPush) -> str:
         f"wheel follow Table B.3's half-sines scaled to a {fmt(d.duration_s, 3)} s push (torso 36.1° → 55.9°, "
         f"wheel {fmt(d.wheel_start_deg, 2)}° → {fmt(d.wheel_end_deg, 1)}°) with the wheel already rolling at "
         f"{fmt(d.wheel_speed0_rad_s, 1)} rad/s ({fmt(speed0, 2)} m/s chair speed) at push start — the thesis "
-        "does not state the measured speed; this is SPEC §6's assumption — and the arm's remaining swivel "
+        "does not state the measured speed; this is SPEC §6's assumption — so the wheel speeds up to "
+        f"{fmt(float(np.min(push.wheel[:, 1])), 1)} rad/s at mid-push and is back at its initial speed at push end "
+        "(with this grip the arm reaches full extension near -83° of wheel angle), and the arm's remaining swivel "
         "follows the model's own dynamics with a weak postural spring (at push start the arm is within 0.5° of "
         "Table B.2). The hand load is prescribed in the wheel "
         "frame: a bell-shaped resultant that crosses 15 N exactly at push start and push end (hand contact "
