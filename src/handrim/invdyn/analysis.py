@@ -53,7 +53,7 @@ from handrim.errors import InputError
 from handrim.models import OpenChain2D, PlanarParams
 from handrim.models.parameters import TABLE_3_2_FOREARM, TABLE_3_2_UPPER_ARM, Bsip3D, Segment2D, Session
 
-from .io import ARM_JOINTS, PushRecording
+from .io import PushRecording
 from .kinematics import ArmKinematics, forward_kinematics, wheel_frame_rotation
 from .settings import InvdynSettings
 from .signal import PushWindow, derivatives, detect_push, zero_lag_lowpass

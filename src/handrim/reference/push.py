@@ -85,7 +85,7 @@ import numpy as np
 from handrim.invdyn.io import KINEMATIC_COLUMNS, KINETIC_COLUMNS
 from handrim.io.atomic import write_text
 from handrim.models import Angles3D, Equivalent3D
-from handrim.models.multibody import make_function, rot_x, rot_xyz, rot_z
+from handrim.models.multibody import make_function, rot_xyz, rot_z
 from handrim.models.parameters import Bsip3D, Ergometer, SegmentBSIP3D, Session
 from handrim.reference import REFERENCE_SUBJECT, fmt, write_synthetic_marker
 
