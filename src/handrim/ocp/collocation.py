@@ -43,7 +43,8 @@ _REASONS = {
     "Search_Direction_Becomes_Too_Small": "search direction too small (stalled)",
     "Diverging_Iterates": "iterates diverging",
     "Maximum_Iterations_Exceeded": "maximum number of iterations exceeded",
-    "Maximum_CpuTime_Exceeded": "time limit exceeded",
+    "Maximum_CpuTime_Exceeded": "CPU-time limit exceeded",
+    "Maximum_WallTime_Exceeded": "wall-time limit exceeded",
     "Restoration_Failed": "feasibility restoration failed (likely infeasible)",
     "Error_In_Step_Computation": "error in step computation",
     "Invalid_Number_Detected": "NaN or Inf in a function evaluation",
@@ -60,6 +61,7 @@ class SolverOptions:
     constr_viol_tol: float = 1e-10
     acceptable_tol: float = 1e-6
     max_iter: int = 1000
+    max_wall_time: float | None = None
     mu_strategy: str = "adaptive"
     linear_solver: str = "mumps"
     nlp_scaling_method: str = "gradient-based"
@@ -82,6 +84,8 @@ class SolverOptions:
             "mu_strategy": self.mu_strategy, "linear_solver": self.linear_solver,
             "hessian_approximation": "exact", "nlp_scaling_method": self.nlp_scaling_method,
         }
+        if self.max_wall_time:
+            o["max_wall_time"] = float(self.max_wall_time)
         if warm:
             o.update({
                 "warm_start_init_point": "yes", "mu_init": self.warm_mu_init,

@@ -135,12 +135,15 @@ class RefinementResult:
 
 def refine(make_transcription: Callable[[Mesh], object], mesh: Mesh, p, guess,
            interval_errors: Callable[[object], np.ndarray], tol: float, max_intervals: int,
-           max_rounds: int, max_split: int = 4) -> RefinementResult:
+           max_rounds: int, max_split: int = 4,
+           first_solve: Callable[[object, object, object], object] | None = None) -> RefinementResult:
     """Solve, estimate per-interval errors, split, re-solve (warm from the previous round).
 
     ``make_transcription(mesh)`` returns a :class:`~handrim.ocp.collocation.Collocation`;
     ``interval_errors(solution)`` returns one error per interval (the same measure the
-    verification uses). Stops when the largest error is at most ``tol`` (converged), or when a
+    verification uses). ``first_solve(transcription, p, guess)`` replaces the plain cold solve of
+    the first round (e.g. a continuation in a parameter); later rounds start from the previous
+    round's solution. Stops when the largest error is at most ``tol`` (converged), or when a
     solve fails, or when ``max_rounds``/``max_intervals`` is reached (not converged; reason said).
     """
     history: list[MeshRound] = []
@@ -151,7 +154,10 @@ def refine(make_transcription: Callable[[Mesh], object], mesh: Mesh, p, guess,
         t0 = time.perf_counter()
         transcription = make_transcription(mesh)
         build = time.perf_counter() - t0
-        solution = transcription.solve(p, guess, warm_primal=rnd > 1)
+        if rnd == 1 and first_solve is not None:
+            solution = first_solve(transcription, p, guess)
+        else:
+            solution = transcription.solve(p, guess, warm_primal=rnd > 1)
         t1 = time.perf_counter()
         errors = interval_errors(solution) if solution.success else None
         err_time = time.perf_counter() - t1

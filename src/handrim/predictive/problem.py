@@ -294,15 +294,27 @@ class PushProblem:
             f"[{lo}, {hi}]°")
 
     def guess(self, p: np.ndarray, n: int = 41) -> Guess:
-        """A kinematically consistent initial guess: wheel angle along a quadratic with the
-        prescribed initial speed, torso ramping within its bounds only as far as reach needs,
-        arm from the closure at every sample, speeds by differentiation, zero torques."""
-        s = self.settings
+        """A dynamically consistent initial guess.
+
+        Kinematics: the wheel angle follows a quadratic with the prescribed initial speed; the
+        torso stays at its initial angle, leaning only as far as reach requires; shoulder and
+        elbow come from the closure at every sample, their speeds and accelerations from the
+        velocity- and acceleration-level closure (exact, no finite differences). Kinetics: the
+        joint torques and hand force that produce this motion with the least weighted norm
+        (torques relative to their isometric maxima, the force relative to 300 N), the activation
+        torques that give those net torques through the actuators (clipped to their bounds) and
+        their rates by differentiation. A consistent starting point spares IPOPT the long,
+        heavily regularised first phase a zero-torque guess causes.
+        """
+        s, m = self.settings, self.model
+        pm = p[:2]
         tf = s.final_time_s if s.final_time_s is not None else 0.35
         sgrid = np.linspace(0.0, 1.0, n)
+        t = sgrid * tf
         a, bnd = s.wheel_start_deg * DEG, s.wheel_end_deg * DEG
-        v0 = self.wheel_speed0 * tf
-        qwc = a + v0 * sgrid + (bnd - a - v0) * sgrid ** 2
+        v0 = self.wheel_speed0
+        c2 = (bnd - a - v0 * tf) / tf ** 2
+        qwc, qdwc, qddwc = a + v0 * t + c2 * t ** 2, v0 + 2 * c2 * t, np.full(n, 2 * c2)
         qt0 = s.torso_start_deg * DEG
         lo, hi = s.bounds.get("angle_deg", {}).get("torso", [0.0, 90.0])
         Q = np.zeros((4, n))
@@ -314,7 +326,7 @@ class PushProblem:
                     if not (lo * DEG <= cand <= hi * DEG):
                         continue
                     try:
-                        found = self.model.initial_configuration(cand, qwc[i], p[:2])
+                        found = m.initial_configuration(cand, qwc[i], pm)
                         break
                     except UnreachableError:
                         continue
@@ -324,12 +336,49 @@ class PushProblem:
                 raise InfeasibleScenario(f"no reachable posture for wheel angle {math.degrees(qwc[i]):.1f}°")
             Q[:, i] = found
             prev_t = found[0]
-        Qd = np.gradient(Q, sgrid * tf, axis=1)
-        X = np.vstack([Q, Qd, np.zeros((4, n))])
+        qdt = np.gradient(Q[0], t)
+        qddt = np.gradient(qdt, t)
+        Qd, Qdd = np.zeros((4, n)), np.zeros((4, n))
+        TAU, LAM = np.zeros((4, n)), np.zeros((2, n))
+        scale_tau = np.array([max(-self.actuators[j].lower_nm, self.actuators[j].upper_nm) for j in JOINTS])
+        W = np.diag(np.concatenate([scale_tau, [300.0, 300.0]]) ** 2)  # inverse weights of the min-norm solve
+        for i in range(n):
+            q = Q[:, i]
+            J = np.array(m.constraint_jacobian(q, pm))
+            qd = np.array([qdt[i], 0.0, 0.0, qdwc[i]])
+            qd[1:3] = np.linalg.solve(J[:, 1:3], -J[:, [0, 3]] @ qd[[0, 3]])
+            jdqd = np.array(m.constraint_jdot_qdot(q, qd, pm)).ravel()
+            qdd = np.array([qddt[i], 0.0, 0.0, qddwc[i]])
+            qdd[1:3] = np.linalg.solve(J[:, 1:3], -jdqd - J[:, [0, 3]] @ qdd[[0, 3]])
+            M = np.array(m.mass_matrix(q, pm))
+            h = np.array(m.bias(q, qd, pm)).ravel()
+            B = np.array(m.input_map(q, pm))
+            bw = np.array(m.wheel_torque_map(q, pm)).ravel()
+            r = M @ qdd + h - bw * float(self.resistance.torque(qd[3]))
+            A = np.hstack([B, J.T])
+            x = W @ A.T @ np.linalg.solve(A @ W @ A.T, r)
+            Qd[:, i], Qdd[:, i], TAU[:, i], LAM[:, i] = qd, qdd, x[:4], x[4:]
+        # activation torques that give these net torques (flexor curves for a flexor need, …)
+        Xk = np.vstack([Q, Qd, np.zeros((4, n))])
+        parts = self.torque_parts(Xk, p)
+        q_w, qd_w = parts["q_w"].ravel(), parts["qd_w"].ravel()
+        angle = {"torso": Q[0], "shoulder": Q[1], "elbow": Q[2], "wrist": q_w}
+        speed = {"torso": Qd[0], "shoulder": Qd[1], "elbow": Qd[2], "wrist": qd_w}
+        ACT = np.zeros((4, n))
+        for k, j in enumerate(JOINTS):
+            act = self.actuators[j]
+            probe = 10.0 * act.switch_width_nm
+            flex = act.components(probe + 0 * t, angle[j], speed[j])
+            ext = act.components(-probe + 0 * t, angle[j], speed[j])
+            need = TAU[k] - flex["passive"]
+            gain = np.where(need >= 0, flex["tv"] * flex["ta"], ext["tv"] * ext["ta"])
+            ACT[k] = np.clip(need / np.maximum(gain, 0.05), act.lower_nm, act.upper_nm)
+        ACT[:, 0] = 0.0  # activations start at zero (bounds)
+        U = np.gradient(ACT, t, axis=1)
+        X = np.vstack([Q, Qd, ACT])
         X[:, 0] = self.initial_state(p)
-        Z = np.zeros((6, n))
-        Z[0:4] = np.gradient(Qd, sgrid * tf, axis=1)
-        return Guess(s=sgrid, X=X, U=np.zeros((4, n)), Z=Z, tf=tf)
+        Z = np.vstack([Qdd, LAM])
+        return Guess(s=sgrid, X=X, U=U, Z=Z, tf=tf)
 
     # ---------------------------------------------------------------------------- outputs
     def torque_parts(self, X: np.ndarray, p: np.ndarray) -> dict[str, np.ndarray]:

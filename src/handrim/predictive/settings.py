@@ -52,6 +52,7 @@ class ScenarioSettings:
     # formulation
     objective: dict[str, float]
     time_weight_check_factor: float
+    time_weight_homotopy: list[float]
     actuators: dict[str, str]
     switch_width_nm: float
     floor_smoothing: float
@@ -161,6 +162,7 @@ def resolve_scenario(pconf: dict, name: str, contact_offset_deg: float | None = 
         compare_reference=bool(merged.get("compare_reference", kind == "submaximal")),
         objective=objective,
         time_weight_check_factor=float(merged.get("time_weight_check_factor") or 0.0),
+        time_weight_homotopy=[float(v) for v in (merged.get("time_weight_homotopy") or [])],
         actuators={j: str((merged.get("actuators") or {}).get(j, "generators")) for j in JOINTS},
         switch_width_nm=float(need("switch_width_nm")),
         floor_smoothing=float(need("floor_smoothing")),

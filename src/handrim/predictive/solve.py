@@ -18,7 +18,7 @@ from __future__ import annotations
 import logging
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -96,11 +96,13 @@ def solve_scenario(inputs: ProblemInputs, settings: ScenarioSettings,
     verifier = Verifier(pb.ocp, settings.degree, rtol=float(ver_cfg.get("rtol", 1e-10)),
                         atol=float(ver_cfg.get("atol", 1e-10)))
     t1 = time.perf_counter()
+    factors = [float(f) for f in (settings.time_weight_homotopy or [])] if settings.free_final_time and p[2] > 0 else []
     ref = refine(lambda mesh: Collocation(pb.ocp, mesh, solver),
                  Mesh.uniform(int(mesh_cfg.get("initial_intervals", 20)), settings.degree), p, guess,
                  verifier.interval_errors, tol=float(mesh_cfg.get("tolerance_rad", 1e-5)),
                  max_intervals=int(mesh_cfg.get("max_intervals", 160)),
-                 max_rounds=int(mesh_cfg.get("max_rounds", 4)), max_split=int(mesh_cfg.get("max_split", 4)))
+                 max_rounds=int(mesh_cfg.get("max_rounds", 4)), max_split=int(mesh_cfg.get("max_split", 4)),
+                 first_solve=(lambda tr, pp, g: continuation_solve(tr, pp, g, factors)) if factors else None)
     timing["refinement_total_s"] = time.perf_counter() - t1
     timing["build_s"] = sum(r.build_time_s for r in ref.history)
     timing["solve_s"] = sum(r.solve_time_s for r in ref.history)
@@ -130,6 +132,37 @@ def solve_scenario(inputs: ProblemInputs, settings: ScenarioSettings,
         result.status = "unverified"
         result.reason = "; ".join(rep.reasons)
     return result
+
+
+def continuation_solve(tr: Collocation, p: np.ndarray, guess, factors: list[float]) -> OCPSolution:
+    """Cold solve with the final-time weight scaled by ``factors[0]``, then warm re-solves through
+    the remaining factors up to the full weight (same NLP: the weight is a parameter).
+
+    A minimum-time cost dominates the effort terms and leaves the controls nearly undetermined,
+    which makes cold starts slow and erratic; starting from a smaller weight and continuing is
+    reliable (measured: at most ~230 iterations where direct cold starts took up to 600+).
+    Iterations and solve times of all steps are summed into the returned solution; if a step
+    fails the full-weight problem is solved cold instead.
+    """
+    steps: list[OCPSolution] = []
+    sol = None
+    for f in list(factors) + [1.0]:
+        pf = p.copy()
+        pf[2] *= f
+        if sol is None:
+            sol = tr.solve(pf, guess)
+        else:
+            tr.prepare_warm()
+            sol = tr.solve(pf, warm=sol)
+        steps.append(sol)
+        if not sol.success:
+            break
+    if not sol.success or sol.p[2] != p[2]:
+        sol = tr.solve(p, guess)
+        steps.append(sol)
+    total_it = sum(max(st.iterations, 0) for st in steps)
+    total_t = sum(st.solve_time for st in steps)
+    return replace(sol, iterations=total_it, solve_time=total_t)
 
 
 def time_weight_check(tr: Collocation, sol: OCPSolution, p: np.ndarray, factor: float) -> dict[str, Any]:
