@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from handrim.errors import InputError
-from handrim.invdyn.io import read_bsip_2d, read_push
+from handrim.bsip.io import read_bsip_2d_table as read_bsip_2d
+from handrim.invdyn.io import read_push
 
 ROOT = Path(__file__).resolve().parents[2]
 PUSH = ROOT / "raw_data" / "wcB003" / "push"

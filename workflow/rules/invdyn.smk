@@ -32,7 +32,7 @@ rule validate_invdyn:
         bsip_3d=subject_raw("{subject}", "bsip_3d.csv"),
         session=subject_raw("{subject}", "session.yaml"),
         markers=invdyn_synthetic_marker,
-        code=src("invdyn", "models"),
+        code=src("invdyn", "models", "bsip/io.py"),
     output:
         torques=subject_results("{subject}", "invdyn", "torques.csv"),
         metrics=subject_results("{subject}", "invdyn", "metrics.csv"),

@@ -48,7 +48,6 @@ import numpy as np
 import yaml
 
 from handrim.errors import InputError
-from handrim.models.parameters import Segment2D
 
 __all__ = [
     "ARM_JOINTS",
@@ -59,7 +58,6 @@ __all__ = [
     "JointTorqueFrame",
     "PushRecording",
     "Table",
-    "read_bsip_2d",
     "read_push",
     "read_table",
 ]
@@ -281,58 +279,3 @@ def read_push(push: str | Path) -> PushRecording:
                          handrim_radius_m=radius, kinematics=kin, kinetics=kinetics, torques=torques, frames=frames)
 
 
-# ------------------------------------------------------------------------------------------
-# identified BSIPs
-# ------------------------------------------------------------------------------------------
-BSIP2D_SEGMENTS = ("upper_arm", "forearm")
-BSIP2D_VALUES = ("length_m", "com_m", "mass_kg", "inertia_kgm2")
-
-
-def read_bsip_2d(path: str | Path) -> tuple[dict[str, Segment2D], dict[str, dict[str, Any]]]:
-    """``({segment: Segment2D}, {segment: {column: value}})`` from the bsip stage's ``bsip_2d.csv``
-    (rows ``upper_arm``, ``forearm``; columns ``segment, length_m, com_m, mass_kg, inertia_kgm2``,
-    optional ``*_stderr`` and ``identifiable``). The second dict carries the extra columns."""
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError(path, "file not found (run the bsip stage first)") from None
-    rows = list(csv.reader(text.splitlines()))
-    if not rows:
-        raise InputError(path, "file is empty", 1)
-    header = [h.strip() for h in rows[0]]
-    missing = [c for c in ("segment", *BSIP2D_VALUES) if c not in header]
-    if missing:
-        raise InputError(path, f"missing column(s) {', '.join(missing)}", 1)
-    segs: dict[str, Segment2D] = {}
-    extra: dict[str, dict[str, Any]] = {}
-    for line, row in enumerate(rows[1:], start=2):
-        if not row or all(not c.strip() for c in row):
-            continue
-        if len(row) != len(header):
-            raise InputError(path, f"expected {len(header)} fields, got {len(row)}", line)
-        rec = {h: c.strip() for h, c in zip(header, row)}
-        name = rec["segment"]
-        if name not in BSIP2D_SEGMENTS:
-            continue
-        if name in segs:
-            raise InputError(path, f"segment {name!r} listed twice", line)
-        vals = []
-        for col in BSIP2D_VALUES:
-            try:
-                v = float(rec[col])
-            except ValueError:
-                raise InputError(path, f"{name}.{col}: {rec[col]!r} is not a number", line) from None
-            if not math.isfinite(v) or v < 0 or (col in ("length_m", "mass_kg") and v == 0):
-                raise InputError(path, f"{name}.{col} = {rec[col]} must be a finite value "
-                                       f"{'> 0' if col in ('length_m', 'mass_kg') else '>= 0'}", line)
-            vals.append(v)
-        seg = Segment2D(*vals)
-        if seg.com_m > seg.length_m:
-            raise InputError(path, f"{name}: com_m {seg.com_m} lies beyond the segment length {seg.length_m}", line)
-        segs[name] = seg
-        extra[name] = {k: v for k, v in rec.items() if k not in ("segment", *BSIP2D_VALUES)}
-    absent = [s for s in BSIP2D_SEGMENTS if s not in segs]
-    if absent:
-        raise InputError(path, f"missing segment row(s): {', '.join(absent)}", len(rows) + 1)
-    return segs, extra

@@ -57,12 +57,13 @@ from pathlib import Path
 import numpy as np
 
 from handrim.config import load_config
+from handrim.bsip.io import read_bsip_2d
 from handrim.io.atomic import write_csv, write_json
 from handrim.models import read_bsip_3d, read_session
 from handrim.report.provenance import Provenance, collect
 
 from .analysis import JOINTS, InvdynResult, analyse, push_2d_table, torques_table, window_summary
-from .io import read_bsip_2d, read_push
+from .io import read_push
 from .settings import InvdynSettings
 
 log = logging.getLogger(__name__)
@@ -111,7 +112,7 @@ def run_invdyn_stage(push: str | Path, bsip_2d: str | Path, out_dir: str | Path,
     session = Path(session) if session is not None else subject_dir / "session.yaml"
     b3 = read_bsip_3d(bsip_3d)
     sess = read_session(session)
-    identified, _extra = read_bsip_2d(bsip_2d)
+    identified = read_bsip_2d(bsip_2d)
     subject = subject or str(recording.manifest.get("subject") or sess.subject)
     log.info("push %s: kinematics %d samples at %.0f Hz, kinetics %d at %.0f Hz", recording.manifest_path,
              recording.kinematics.t.size, recording.kinematics.rate_hz, recording.kinetics.t.size,
