@@ -125,8 +125,12 @@ def _series_axes(pdf: ReportPdf, title: str, panels: Sequence[tuple[str, str, st
         ax.set_title(ptitle)
         ax.set_xlabel("time (s)")
         ax.set_ylabel(ylabel)
-    if len(axes) and axes[0].lines:
-        axes[0].legend(loc="upper left", framealpha=0.8)  # one legend per page (fixed place: fast)
+    handles: dict[str, Any] = {}
+    for ax in axes[:n]:
+        for line in ax.get_lines():
+            handles.setdefault(line.get_label(), line)
+    if handles:  # one legend per page, in a fixed place (fast), naming every line on the page
+        axes[0].legend(list(handles.values()), list(handles.keys()), loc="upper left", framealpha=0.8)
     for ax in axes[n:]:
         ax.axis("off")
     text = note
@@ -302,9 +306,16 @@ def _comparison_page(pdf: ReportPdf, name: str, s: dict) -> None:
                 rows.append([f"RMSD {joint} ({unit})", _fmt(value, 2), _fmt(th.get(key, {}).get(joint), 2)])
     elif s.get("kind") == "submaximal":
         rows.append(["RMSDs against the reference push", "reference push not available", "see thesis §5.2"])
+    notes_extra = []
+    if ref.get("available") and "rmsd" in ref and "wrist" in ref["rmsd"].get("angles_deg", {}):
+        notes_extra.append("Wrist-angle RMSD: the reference's planar wrist angle (projected 3D hand segment) and the closed "
+                           "chain's (set by the grip of SPEC §4) differ by a near-constant offset at push start, so this "
+                           "RMSD measures the grip definition as much as the motion (thesis: 58.4° simulated vs 27.1° "
+                           "measured at the start).")
     pdf.table_page(f"{name}: figures of merit beside the thesis's", ["quantity", "handrim", "thesis"], rows,
                    notes=["Thesis values: " + THESIS + ". Our model differs in data and assumptions (see the seat-table "
-                          "report's list of differences); trends and orders of magnitude are the comparison, not the digits."])
+                          "report's list of differences); trends and orders of magnitude are the comparison, not the digits."]
+                   + notes_extra)
 
 
 # ------------------------------------------------------------------------------- seat table
@@ -385,6 +396,14 @@ def difference_lines(table: pd.DataFrame, summaries: dict[str, dict]) -> list[st
         "Seats above neutral (Y ≥ +5 cm) were not solvable in the thesis; here they are not in the default set, "
         "and an unreachable seat is reported as 'infeasible' with the reason.",
     ]
+    ends = []
+    for name, s in summaries.items():
+        if s and "results" in s:
+            ends.append(f"{s.get('label', name)} {s['results']['peak_hand_force_n']['tangential_min']:.0f} N")
+    if ends:
+        lines.append("End of the push: the hand brakes the rim (minimum tangential force " + ", ".join(ends) +
+                     ") — with the weld this is how the model meets the final torso-speed bound of ±1 rad/s "
+                     "under a dominant time cost; the thesis does not show its end-of-push forces.")
     ok = table[table["status"] == "solved"]
     if len(ok) >= 2 and ok["push_time_s"].notna().all():
         fastest = ok.loc[ok["push_time_s"].idxmin(), "label"]
