@@ -1,8 +1,8 @@
 """Readers of the predictive stage's inputs that no other package provides.
 
-* ``results/{subject}/bsip/bsip_2d.csv`` — identified planar BSIPs of the ``bsip`` stage: rows
-  ``upper_arm`` and ``forearm`` (column ``segment``), columns ``length_m, com_m, mass_kg,
-  inertia_kgm2`` and optional ``*_stderr`` twins.
+(The identified arm BSIPs, ``results/{subject}/bsip/bsip_2d.csv``, are read with the bsip
+stage's own reader, :func:`handrim.bsip.io.read_bsip_2d_table`.)
+
 * the reference (``experimental``) push as a planar time table — the ``invdyn`` stage's
   ``push_2d.csv`` — for the A/B comparisons and the initial wheel speed of scenario B. Time
   ``time_s`` from push start is required; any subset of the other quantities is used, each
@@ -26,10 +26,6 @@ from pathlib import Path
 import numpy as np
 
 from handrim.errors import InputError
-from handrim.models.parameters import Segment2D
-
-BSIP2D_SEGMENTS = ("upper_arm", "forearm")
-BSIP2D_COLUMNS = ("length_m", "com_m", "mass_kg", "inertia_kgm2")
 
 #: canonical name -> accepted column names, in order of preference
 REFERENCE_ALIASES = {
@@ -47,50 +43,6 @@ REFERENCE_ALIASES = {
     "chair_speed_m_s": ("chair_speed_m_s",),
 }
 REFERENCE_COLUMNS = tuple(REFERENCE_ALIASES)
-
-
-def read_bsip_2d(path: str | Path) -> tuple[dict[str, Segment2D], dict[str, dict[str, float]]]:
-    """``({segment: Segment2D}, {segment: {column: stderr}})`` from ``bsip_2d.csv``."""
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise InputError(path, f"cannot read identified BSIP file ({exc.strerror or exc})") from None
-    reader = list(csv.reader(text.splitlines()))
-    if not reader:
-        raise InputError(path, "file is empty", 1)
-    header = [h.strip() for h in reader[0]]
-    key = "segment" if "segment" in header else header[0]
-    missing = [c for c in BSIP2D_COLUMNS if c not in header]
-    if missing:
-        raise InputError(path, f"missing column(s) {', '.join(missing)} (header: {','.join(header)})", 1)
-    segs: dict[str, Segment2D] = {}
-    errs: dict[str, dict[str, float]] = {}
-    for line, row in enumerate(reader[1:], start=2):
-        if not row or all(not c.strip() for c in row):
-            continue
-        if len(row) != len(header):
-            raise InputError(path, f"expected {len(header)} fields, got {len(row)}", line)
-        rec = dict(zip(header, (c.strip() for c in row)))
-        name = rec[key]
-        if name not in BSIP2D_SEGMENTS:
-            continue
-        vals = []
-        for col in BSIP2D_COLUMNS:
-            try:
-                v = float(rec[col])
-            except ValueError:
-                raise InputError(path, f"{name}.{col}: {rec[col]!r} is not a number", line) from None
-            if not math.isfinite(v) or v < 0 or (col in ("length_m", "mass_kg") and v <= 0):
-                raise InputError(path, f"{name}.{col} = {rec[col]} is not a valid positive value", line)
-            vals.append(v)
-        segs[name] = Segment2D(*vals)
-        errs[name] = {c: float(rec[f"{c}_stderr"]) for c in BSIP2D_COLUMNS
-                      if f"{c}_stderr" in rec and rec[f"{c}_stderr"] not in ("", "nan", "NaN")}
-    absent = [s for s in BSIP2D_SEGMENTS if s not in segs]
-    if absent:
-        raise InputError(path, f"missing segment row(s): {', '.join(absent)}", len(reader) + 1)
-    return segs, errs
 
 
 @dataclass

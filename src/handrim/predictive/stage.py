@@ -45,7 +45,8 @@ from handrim.config import load_config
 from handrim.io.atomic import write_csv, write_json
 from handrim.models.parameters import read_bsip_3d, read_session
 from handrim.predictive import outputs
-from handrim.predictive.inputs import ReferencePush, read_bsip_2d, read_reference_push
+from handrim.bsip.io import read_bsip_2d_table
+from handrim.predictive.inputs import ReferencePush, read_reference_push
 from handrim.predictive.problem import ProblemInputs
 from handrim.predictive.published import THESIS, thesis_values
 from handrim.predictive.settings import resolve_scenario
@@ -76,7 +77,7 @@ def default_paths(config: dict, subject: str) -> dict[str, Path | None]:
 
 def load_inputs(paths: dict[str, Path | None]) -> tuple[ProblemInputs, ReferencePush | None]:
     """Parse every input (InputError naming the file on any problem); the reference is optional."""
-    arm, _arm_err = read_bsip_2d(paths["bsip_2d"])
+    arm, _arm_extra = read_bsip_2d_table(paths["bsip_2d"])
     inputs = ProblemInputs(torque=load_torque_params(paths["torque_params"]), arm=arm,
                            bsip3d=read_bsip_3d(paths["bsip_3d"]), session=read_session(paths["session"]),
                            files={k: Path(v) for k, v in paths.items() if v is not None and k != "reference"})
