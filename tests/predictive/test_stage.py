@@ -151,3 +151,22 @@ def test_warm_resolve_at_another_seat(problem_inputs, default_config):
     assert np.max(np.abs(np.array(m.constraints(sol.X[0:4, 0], sol.p[:2])))) < 1e-10  # closure at the new seat
     status, sol, rep, reason = resolve_at_seat(base, (0.0, 0.4))
     assert status == "infeasible" and "reach" in reason
+
+
+def test_optional_limits_are_config_switches(problem_inputs):
+    """The normal-hand-force bound and the grip-moment penalty (off by default) act when set."""
+    base = solve_scenario(problem_inputs, resolve_scenario(make_config()["predictive"], "B"))
+    from handrim.predictive.outputs import metrics
+
+    m0 = metrics(base.problem, base.solution)
+    limit = 0.6 * max(abs(m0["peak_hand_force_n"]["normal_max"]), abs(m0["peak_hand_force_n"]["normal_min"]))
+    lim = solve_scenario(problem_inputs, resolve_scenario(make_config(limits={"normal_hand_force_n": limit})["predictive"], "B"))
+    assert lim.status == "solved", lim.reason
+    m1 = metrics(lim.problem, lim.solution)
+    # bounded at the collocation points (the t = 0 node is not one)
+    F_n = np.array(lim.problem.model.hand_force_rim(lim.solution.X[0:4, 1:], lim.solution.Z[4:6], lim.solution.p[:2])[1])
+    assert np.abs(F_n).max() <= limit + 1e-6
+    grip = solve_scenario(problem_inputs, resolve_scenario(make_config(objective={"grip_moment": 100.0})["predictive"], "B"))
+    assert grip.status == "solved", grip.reason
+    assert metrics(grip.problem, grip.solution)["peak_grip_moment_nm"] < m0["peak_grip_moment_nm"]
+    assert m1["push_time_s"] == pytest.approx(0.342)
