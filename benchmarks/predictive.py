@@ -33,7 +33,6 @@ import time
 for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_v, "1")
 
-import numpy as np  # noqa: E402
 
 from handrim.config import load_config  # noqa: E402
 from handrim.ocp import Collocation, Verifier  # noqa: E402

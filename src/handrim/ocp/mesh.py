@@ -15,7 +15,6 @@ exceeded, the intervals with the largest errors are split first.
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import asdict, dataclass, field
 from typing import Callable, Sequence

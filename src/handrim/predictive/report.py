@@ -23,7 +23,7 @@ import numpy as np
 import pandas as pd
 
 from handrim.io.atomic import write_csv
-from handrim.predictive.published import EXPERIMENT_PEAK_TANGENTIAL_N, SEATS, THESIS, thesis_values
+from handrim.predictive.published import EXPERIMENT_PEAK_TANGENTIAL_N, THESIS, thesis_values
 from handrim.report.pdf import ReportPdf
 from handrim.report.provenance import collect
 

@@ -38,7 +38,6 @@ import traceback
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pandas as pd
 
 from handrim.config import load_config
