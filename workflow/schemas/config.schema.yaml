@@ -498,15 +498,15 @@ properties:
             exclusiveMinimum: 0
             default: 1.0e-8
           rtol:
-            description: CVODES relative tolerance.
+            description: CVODES relative tolerance (1e-12 keeps the index-1 re-integration's own closure drift near 1e-10 m, far below drift_tol_m).
             type: number
             exclusiveMinimum: 0
-            default: 1.0e-10
+            default: 1.0e-12
           atol:
             description: CVODES absolute tolerance (on the scaled states).
             type: number
             exclusiveMinimum: 0
-            default: 1.0e-10
+            default: 1.0e-12
           energy_rel_tol:
             description: Tolerance of the reported work-energy balance check (relative to the work done).
             type: number

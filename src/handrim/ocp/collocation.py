@@ -266,7 +266,7 @@ class Collocation:
         self.lbg = np.concatenate([np.tile(pt_lb, N * d), blb / bscale if blb.size else np.zeros(0)])
         self.ubg = np.concatenate([np.tile(pt_ub, N * d), bub / bscale if bub.size else np.zeros(0)])
 
-        self._solvers: dict[bool, ca.Function] = {}
+        self._solvers: dict[tuple[bool, int | None], ca.Function] = {}
         self._solver(warm=False)
         self.build_time = time.perf_counter() - t_start
 
@@ -312,12 +312,15 @@ class Collocation:
         return {"x": w, "p": P, "f": J, "g": g}
 
     # -- solvers ---------------------------------------------------------------------------
-    def _solver(self, warm: bool) -> ca.Function:
-        if warm not in self._solvers:
-            opts = {"ipopt": self.options.ipopt(warm), "print_time": False, "error_on_fail": False,
-                    **self._derivatives}
-            self._solvers[warm] = ca.nlpsol("ocp_warm" if warm else "ocp", "ipopt", self._nlp, opts)
-        return self._solvers[warm]
+    def _solver(self, warm: bool, max_iter: int | None = None) -> ca.Function:
+        key = (warm, max_iter)
+        if key not in self._solvers:
+            ipopt = self.options.ipopt(warm)
+            if max_iter is not None:
+                ipopt["max_iter"] = int(max_iter)
+            opts = {"ipopt": ipopt, "print_time": False, "error_on_fail": False, **self._derivatives}
+            self._solvers[key] = ca.nlpsol("ocp_warm" if warm else "ocp", "ipopt", self._nlp, opts)
+        return self._solvers[key]
 
     def prepare_warm(self) -> None:
         """Build the warm-start solver now (so its construction is not timed as a solve)."""
@@ -383,7 +386,7 @@ class Collocation:
 
     # -- solve -------------------------------------------------------------------------------
     def solve(self, p=None, guess=None, warm: OCPSolution | None = None,
-              warm_primal: bool = False) -> OCPSolution:
+              warm_primal: bool = False, max_iter: int | None = None) -> OCPSolution:
         """Solve for parameters ``p``.
 
         ``warm`` (a solution on the same mesh) warm-starts primal and dual values (IPOPT's
@@ -391,7 +394,8 @@ class Collocation:
         :class:`Guess` or a solution on any mesh, interpolated) initialises the primal values;
         with ``warm_primal`` the interpolated point is kept as it is (warm-start options, zero
         duals) — the right choice after mesh refinement, where the guess is already optimal
-        up to discretisation error. A failed primal warm start is retried cold.
+        up to discretisation error. A failed primal warm start is retried cold. ``max_iter``
+        overrides the configured iteration limit for this solve.
         """
         ocp = self.ocp
         p = np.zeros(ocp.np) if p is None else np.asarray(p, float).reshape(-1)
@@ -402,14 +406,14 @@ class Collocation:
         else:
             args["x0"] = self.guess_from(warm if warm is not None else guess)
             if warm_primal and isinstance(warm if warm is not None else guess, OCPSolution):
-                first = self._run(self._solver(warm=True), args, p, warm_started=True)
+                first = self._run(self._solver(True, max_iter), args, p, warm_started=True)
                 if first.success:
                     return first
-                retry = self._run(self._solver(warm=False), args, p, warm_started=False)
+                retry = self._run(self._solver(False, max_iter), args, p, warm_started=False)
                 retry.solve_time += first.solve_time
                 retry.iterations += max(first.iterations, 0)
                 return retry
-        return self._run(self._solver(warm=use_warm), args, p, warm_started=use_warm)
+        return self._run(self._solver(use_warm, max_iter), args, p, warm_started=use_warm)
 
     def _run(self, solver: ca.Function, args: dict, p: np.ndarray, warm_started: bool) -> OCPSolution:
         ocp = self.ocp

@@ -81,7 +81,7 @@ class VerificationReport:
 class Verifier:
     """Re-integrates solutions of one OCP at one collocation degree (integrator built once)."""
 
-    def __init__(self, ocp: OCP, degree: int, rtol: float = 1e-10, atol: float = 1e-10,
+    def __init__(self, ocp: OCP, degree: int, rtol: float = 1e-12, atol: float = 1e-12,
                  max_num_steps: int = 100000):
         if ocp.verification is None:
             raise ValueError("the OCP has no explicit dynamics for verification (set_verification)")

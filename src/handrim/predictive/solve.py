@@ -93,8 +93,8 @@ def solve_scenario(inputs: ProblemInputs, settings: ScenarioSettings,
     mesh_cfg = settings.mesh
     solver = SolverOptions.from_dict(settings.solver)
     ver_cfg = settings.verification
-    verifier = Verifier(pb.ocp, settings.degree, rtol=float(ver_cfg.get("rtol", 1e-10)),
-                        atol=float(ver_cfg.get("atol", 1e-10)))
+    verifier = Verifier(pb.ocp, settings.degree, rtol=float(ver_cfg.get("rtol", 1e-12)),
+                        atol=float(ver_cfg.get("atol", 1e-12)))
     t1 = time.perf_counter()
     factors = [float(f) for f in (settings.time_weight_homotopy or [])] if settings.free_final_time and p[2] > 0 else []
     ref = refine(lambda mesh: Collocation(pb.ocp, mesh, solver),
@@ -134,32 +134,36 @@ def solve_scenario(inputs: ProblemInputs, settings: ScenarioSettings,
     return result
 
 
-def continuation_solve(tr: Collocation, p: np.ndarray, guess, factors: list[float]) -> OCPSolution:
-    """Cold solve with the final-time weight scaled by ``factors[0]``, then warm re-solves through
-    the remaining factors up to the full weight (same NLP: the weight is a parameter).
+def continuation_solve(tr: Collocation, p: np.ndarray, guess, factors: list[float],
+                       direct_iterations: int = 150) -> OCPSolution:
+    """First solve of a minimum-time problem: a direct cold solve capped at ``direct_iterations``;
+    if that does not converge, a continuation in the final-time weight — cold with the weight
+    scaled by ``factors[0]``, warm through the remaining factors up to the full weight (same
+    NLP: the weight is a parameter).
 
-    A minimum-time cost dominates the effort terms and leaves the controls nearly undetermined,
-    which makes cold starts slow and erratic; starting from a smaller weight and continuing is
-    reliable (measured: at most ~230 iterations where direct cold starts took up to 600+).
-    Iterations and solve times of all steps are summed into the returned solution; if a step
-    fails the full-weight problem is solved cold instead.
+    A dominant minimum-time cost leaves the controls nearly undetermined, which makes some cold
+    starts slow and erratic (measured: up to 600+ iterations); most converge directly in well
+    under 150, and the continuation is reliable for the rest (at most ~230 iterations measured).
+    Iterations and solve times of every attempt are summed into the returned solution.
     """
-    steps: list[OCPSolution] = []
-    sol = None
-    for f in list(factors) + [1.0]:
-        pf = p.copy()
-        pf[2] *= f
-        if sol is None:
-            sol = tr.solve(pf, guess)
-        else:
-            tr.prepare_warm()
-            sol = tr.solve(pf, warm=sol)
-        steps.append(sol)
-        if not sol.success:
-            break
-    if not sol.success or sol.p[2] != p[2]:
-        sol = tr.solve(p, guess)
-        steps.append(sol)
+    steps: list[OCPSolution] = [tr.solve(p, guess, max_iter=direct_iterations)]
+    sol = steps[0]
+    if not sol.success:
+        sol = None
+        for f in list(factors) + [1.0]:
+            pf = p.copy()
+            pf[2] *= f
+            if sol is None:
+                sol = tr.solve(pf, guess)
+            else:
+                tr.prepare_warm()
+                sol = tr.solve(pf, warm=sol)
+            steps.append(sol)
+            if not sol.success:
+                break
+        if not sol.success or sol.p[2] != p[2]:
+            sol = tr.solve(p, guess)
+            steps.append(sol)
     total_it = sum(max(st.iterations, 0) for st in steps)
     total_t = sum(st.solve_time for st in steps)
     return replace(sol, iterations=total_it, solve_time=total_t)
@@ -204,7 +208,7 @@ def resolve_at_seat(result: ScenarioResult, seat_offset_m: tuple[float, float], 
     if not verify:
         return "solved", sol, None, "optimal (not verified)"
     ver_cfg = result.settings.verification
-    verifier = Verifier(pb.ocp, sol.mesh.degree, rtol=float(ver_cfg.get("rtol", 1e-10)), atol=float(ver_cfg.get("atol", 1e-10)))
+    verifier = Verifier(pb.ocp, sol.mesh.degree, rtol=float(ver_cfg.get("rtol", 1e-12)), atol=float(ver_cfg.get("atol", 1e-12)))
     rep = verifier.verify(sol, deviation_tol=float(ver_cfg.get("deviation_tol_rad", 1e-4)),
                           drift_tol=float(ver_cfg.get("drift_tol_m", 1e-8)))
     if rep.verified:
