@@ -630,7 +630,7 @@ properties:
           final_torso_speed_max_rad_s: {description: "Bound on the final |torso speed| (rad/s).", type: [number, "null"], default: 1.0}
           shoulder_displacement_min_deg: {description: "Minimum shoulder-angle increase over the push (deg).", type: [number, "null"], default: 25.0}
           wrist_torque_nm: {description: "Wrist activation bound ±(N·m).", type: number, exclusiveMinimum: 0, default: 40}
-          time_weight_homotopy: {description: "The first mesh round is solved cold with the final-time weight times these factors, then continued (warm) to the full weight — reliable where a cold minimum-time start is erratic. Empty = plain cold start.", type: array, items: {type: number, exclusiveMinimum: 0, maximum: 1}, default: [0.01]}
+          time_weight_homotopy: {description: "If the first cold solve does not converge within 150 iterations, it is redone as a continuation: cold with the final-time weight times these factors, then warm up to the full weight (reliable where a cold minimum-time start is erratic). Empty = no fallback.", type: array, items: {type: number, exclusiveMinimum: 0, maximum: 1}, default: [0.01]}
           compare_reference: {description: "Compare with the reference push (not meaningful for these arcs).", type: boolean, default: false}
       scenarios:
         description: Scenario name (a Snakemake wildcard value) → settings. kind selects the family; other keys override it.
