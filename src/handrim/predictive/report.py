@@ -385,8 +385,8 @@ def difference_lines(table: pd.DataFrame, summaries: dict[str, dict]) -> list[st
         "second derivative).",
         "Flexor/extensor switch: a tanh blend 0.5 N·m wide, and smooth zero floors on τV and τA above ωmax / far "
         "from the optimum angle (the thesis does not say how it switched).",
-        "Wrist and torso torque–velocity: literature defaults (τr 1.4, Γ 4, S 2, ωmax 30 / 9 rad/s); the thesis's "
-        "McNally & McPhee values are unpublished.",
+        "Wrist and torso torque–velocity: the generic curve with the literature defaults the torque stage reads "
+        "(raw_data/literature/torque_velocity_generic.csv); the thesis's McNally & McPhee values are unpublished.",
         "Ergometer resistance with every term opposing the motion (errata E7/E8).",
         "Shoulder–wheel-hub angle: the thesis's numbers are reproduced with the shoulder height measured above "
         "the seat (our 'thesis convention' column); the geometric hub-to-shoulder angle is listed as well.",
