@@ -676,4 +676,129 @@ properties:
         description: Path of the reference push table (planar angles, torques, hand forces; columns in handrim.predictive.inputs), with {results} and {subject} placeholders; empty = no comparison.
         type: string
         default: "{results}/{subject}/invdyn/push_2d.csv"
+  sweep:
+    description: >-
+      Stage `sweep` — seat-position map (SPEC §9.1): a grid of seat (hip) offsets solved with the
+      maximum-effort problem of `base_scenario` as a continuation on one built NLP (the seat offset
+      is an NLP parameter), one Snakemake job per grid row (fixed x, walking y), a gathered
+      grid.csv, a sensitivity check of the recommendation and sweep.pdf (see handrim.sweep).
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      enabled:
+        description: Build the sweep with `rule all` (false = only when its outputs are asked for).
+        type: boolean
+        default: true
+      base_scenario:
+        description: >-
+          A max_effort scenario of predictive.scenarios: its formulation is the sweep's, it is solved
+          cold with mesh refinement at its own seat, and its final mesh is the mesh of every grid point.
+        type: string
+        default: neutral
+      x_cm:
+        description: Seat offsets along x (forward), cm — start, stop (inclusive) and step; one row job per value.
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          start: {description: "First offset (cm).", type: number, default: -10}
+          stop: {description: "Last offset (cm, included when on the step).", type: number, default: 10}
+          step: {description: "Spacing (cm).", type: number, exclusiveMinimum: 0, default: 2}
+      y_cm:
+        description: Seat offsets along y (up), cm — start, stop (inclusive) and step; each row job walks these.
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          start: {description: "First offset (cm).", type: number, default: -10}
+          stop: {description: "Last offset (cm, included when on the step).", type: number, default: 10}
+          step: {description: "Spacing (cm).", type: number, exclusiveMinimum: 0, default: 2}
+      solver:
+        description: >-
+          IPOPT overrides for every solve of the sweep except the base solve (applied on top of
+          predictive.solver). Keys as in predictive.solver, plus warm_mu_init and warm_bound_push of the
+          warm starts. The monotone barrier update took fewer iterations on warm starts than the adaptive one.
+        type: object
+        default: {mu_strategy: monotone}
+        additionalProperties: true
+      cold_restart:
+        description: Solve a point cold (initial guess of the predictive stage) when its warm start fails to converge or no solved seat is available to start from.
+        type: boolean
+        default: true
+      cold_max_iter:
+        description: IPOPT iteration limit of a cold start (cold restarts and multistarts; warm starts keep predictive.solver.max_iter).
+        type: integer
+        minimum: 1
+        default: 250
+      refine_unverified:
+        description: >-
+          When no start at a point verifies on the sweep mesh, refine the mesh for that point (warm from
+          its best converged solution) until it verifies or the predictive mesh budget is spent.
+        type: boolean
+        default: true
+      branch_tolerance:
+        description: Relative objective difference above which two verified optima at a seat count as different branches.
+        type: number
+        exclusiveMinimum: 0
+        default: 1.0e-6
+      multistart:
+        description: >-
+          Cold starts at fixed grid points to detect branch switches of the continuation: every point whose
+          row and column index distances from the base seat are multiples of `stride` gets `starts` cold
+          solves (start 0 = the initial guess of the predictive stage; start k > 0 = that guess built for a
+          push time and with constant activation torques drawn with seed `seed + k`; at the base seat,
+          solved from guess 0 already, the starts are numbered from 1). The lowest objective among
+          verified starts is accepted.
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          stride: {description: "Grid-index spacing of the multistart points (0 = none).", type: integer, minimum: 0, default: 5}
+          starts: {description: "Cold starts per multistart point.", type: integer, minimum: 1, default: 1}
+          seed: {description: "Base seed of the perturbed starts.", type: integer, minimum: 0, default: 20180503}
+          push_time_spread: {description: "Guessed push time drawn uniformly within ±this fraction of the kinematic guess's.", type: number, minimum: 0, maximum: 0.9, default: 0.3}
+          activation_spread: {description: "Constant activation-torque guesses drawn uniformly within ±this fraction of each joint's bounds.", type: number, minimum: 0, maximum: 1, default: 0.5}
+      criteria:
+        description: Criteria of the recommendation (grid.csv column → min or max); the best verified seat of each is reported.
+        type: object
+        additionalProperties: {type: string, enum: [min, max]}
+        default: {push_time_s: min, peak_shoulder_torque_nm: min, peak_abs_elbow_torque_nm: min, fef_impulse: max}
+      sensitivity:
+        description: >-
+          Re-solve the seats recommended for push time and peak shoulder torque, and their neighbours,
+          with torque-generator parameters at ±1 standard error (params.json), warm from the grid's solutions.
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          enabled: {description: "Run the sensitivity re-solves.", type: boolean, default: true}
+          criteria:
+            description: Criteria (keys of `criteria`) whose best seat is re-solved.
+            type: array
+            items: {type: string}
+            default: [push_time_s, peak_shoulder_torque_nm]
+          radius:
+            description: Neighbours within this many grid steps (Chebyshev distance) are re-solved too.
+            type: integer
+            minimum: 0
+            default: 1
+          variants:
+            description: >-
+              Parameter sets, each at −1 and +1 standard error of the shoulder and elbow generators: t0 = the
+              fitted T0 of all four Yeadon curves; strength = the activation-torque bounds (isometric maxima)
+              scaled by the relative standard error of T0; amin = the fitted amin.
+            type: array
+            items: {type: string, enum: [t0, strength, amin]}
+            default: [t0, strength]
+      resources:
+        description: Cluster resources of the solve rules (Snakemake resources mem_mb and runtime in minutes).
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          mem_mb: {description: "Memory per solve job (MB).", type: integer, minimum: 100, default: 1500}
+          base_runtime_min: {description: "Runtime limit of the base job (base solve + the y0 line).", type: integer, minimum: 1, default: 20}
+          row_runtime_min: {description: "Runtime limit of one row job.", type: integer, minimum: 1, default: 20}
+          sensitivity_runtime_min: {description: "Runtime limit of the sensitivity job.", type: integer, minimum: 1, default: 30}
 required: [subjects]
