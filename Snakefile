@@ -17,11 +17,15 @@ configfile: "workflow/config.yaml"
 validate(config, "workflow/schemas/config.schema.yaml")
 
 
+report: "workflow/report/workflow.rst"
+
+
 include: "workflow/rules/common.smk"
 include: "workflow/rules/torque.smk"
 include: "workflow/rules/bsip.smk"
 include: "workflow/rules/invdyn.smk"
 include: "workflow/rules/predictive.smk"
+include: "workflow/rules/sweep.smk"
 
 
 rule all:

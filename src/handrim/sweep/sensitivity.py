@@ -134,14 +134,18 @@ DESCRIPTIONS = {
 
 def run_sensitivity(paths: dict[str, Path | None], config: dict, sweep_dir: str | Path) -> dict[str, Any]:
     """Re-solve the candidate seats per variant; write sensitivity.csv/.json and the timing."""
-    from handrim.sweep.stage import BASE_JSON, BASE_NPZ, FINAL, GRID, row_files
+    from handrim.sweep.stage import BASE_JSON, BASE_NPZ, FINAL, GRID, read_doc, row_files
 
     t_start = time.perf_counter()
     d = Path(sweep_dir)
     settings = SweepSettings.from_config(config.get("sweep"))
     pconf = config["predictive"]
+    base = read_doc(d / BASE_JSON, "base")
+    if not (d / GRID).is_file():
+        from handrim.errors import InputError
+
+        raise InputError(d / GRID, "not found: run the gather step first")
     grid = pd.read_csv(d / GRID)
-    base = json.loads((d / BASE_JSON).read_text(encoding="utf-8"))
     spec, _spine, meta = load_solutions(d / BASE_NPZ)
     base_scales = np.asarray(meta["scales"], dtype=float)
     seats, best = candidate_seats(grid, settings)

@@ -191,7 +191,7 @@ def run_row(paths: dict[str, Path | None], config: dict, row: int, base_dir: str
     if not 0 <= row < settings.n_rows:
         raise ConfigError(f"sweep row {row} outside 0..{settings.n_rows - 1}")
     base_dir, out = Path(base_dir), Path(out_dir)
-    doc = json.loads((base_dir / BASE_JSON).read_text(encoding="utf-8"))
+    doc = read_doc(base_dir / BASE_JSON, "base")
     spec, spine, _meta = load_solutions(base_dir / BASE_NPZ)
     if doc["x_cm"] != list(settings.x_cm) or doc["y_cm"] != list(settings.y_cm):
         raise InputError(base_dir / BASE_JSON, "the base job was run with another grid; rerun it")
@@ -229,11 +229,11 @@ def run_gather(config: dict, subject: str, sweep_dir: str | Path, input_files: l
     """grid.csv, summary.json and timing.json from the base and row files."""
     settings, pconf = _sweep_context(config)
     d = Path(sweep_dir)
-    base = json.loads((d / BASE_JSON).read_text(encoding="utf-8"))
+    base = read_doc(d / BASE_JSON, "base")
     records = []
     for i in range(settings.n_rows):
         path = d / row_files(i)["json"]
-        rows = json.loads(path.read_text(encoding="utf-8"))["records"]
+        rows = read_doc(path, f"row {i}")["records"]
         if len(rows) != settings.n_cols:
             raise InputError(path, f"{len(rows)} points, the grid has {settings.n_cols} per row; rerun the row")
         records.extend(rows)
@@ -255,6 +255,16 @@ def _read_json(path: Path) -> dict:
         return json.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
         return {}
+
+
+def read_doc(path: Path, step: str) -> dict:
+    """A JSON file another step wrote; :class:`InputError` naming it (and the step) when absent."""
+    try:
+        return json.loads(Path(path).read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise InputError(path, f"not found: run the {step} step first") from None
+    except json.JSONDecodeError as exc:
+        raise InputError(path, f"not valid JSON ({exc.msg}); rerun the {step} step", exc.lineno) from None
 
 
 # ------------------------------------------------------------------------------------- all

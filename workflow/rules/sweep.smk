@@ -1,0 +1,217 @@
+# Stage sweep (SPEC §9.1): the seat-position map. The maximum-effort problem of
+# sweep.base_scenario is solved at its seat (mesh refinement), then re-solved over the grid of
+# seat offsets as a continuation on the same NLP (the seat is an NLP parameter):
+#   sweep_base         base solve + the line through the base seat along x (the row jobs' starts)
+#   sweep_row          one x value (wildcard row = index into sweep.x_cm), walking y, in parallel
+#   sweep_gather       grid.csv, summary.json, timing.json                       (local rule)
+#   sweep_sensitivity  recommended seats re-solved at ±1 SE of the torque-generator parameters
+#   sweep_report       sweep.pdf + sweep_maps.png                                (local rule)
+# The rules run the same functions as `handrim sweep base|row|gather|sensitivity|report`; on a
+# cluster the solve rules become jobs (workflow/profiles/slurm), the two local rules stay on
+# the submit host.
+
+from pathlib import Path
+
+from handrim.sweep.settings import SweepSettings
+
+SWEEP = SweepSettings.from_config(config["sweep"])
+SWEEP_ROWS = [f"{i:02d}" for i in range(SWEEP.n_rows)]
+SWEEP_CODE = src("sweep", "predictive", "ocp", "models", "torque")
+SWEEP_RES = config["sweep"]["resources"]
+
+
+def sweep_dir(subject):
+    return subject_results(subject, "sweep")
+
+
+def sweep_file(*parts):
+    return subject_results("{subject}", "sweep", *parts)
+
+
+def sweep_upstream(wildcards):
+    """The predictive problem's inputs (torque generators, identified and 3D BSIPs, session)."""
+    s = wildcards.subject
+    return {"torque": subject_results(s, "torque", "params.json"), "bsip": subject_results(s, "bsip", "bsip_2d.csv"),
+            "bsip3d": subject_raw(s, "bsip_3d.csv"), "session": subject_raw(s, "session.yaml")}
+
+
+def sweep_markers(wildcards):
+    marker = Path(subject_raw(wildcards.subject, "SYNTHETIC"))
+    return [str(marker)] if marker.is_file() else []
+
+
+def sweep_settings(wildcards=None):
+    """What the sweep's solves depend on: the sweep section and the base scenario's predictive
+    settings (not the other scenarios: editing scenario A does not rerun the sweep)."""
+    pred = config["predictive"]
+    shared = {k: v for k, v in pred.items() if k not in ("scenarios", "seat_table_scenarios")}
+    base = SWEEP.base_scenario
+    return {"sweep": config["sweep"], "predictive": {**shared, "scenarios": {base: pred["scenarios"][base]}}}
+
+
+def sweep_report_settings(wildcards=None):
+    """The report also marks the thesis's seats (the predictive seat-table scenarios)."""
+    pred = config["predictive"]
+    seats = [n for n in pred["seat_table_scenarios"] if n in pred["scenarios"]]
+    return {"sweep": config["sweep"],
+            "predictive": {"scenarios": {n: pred["scenarios"][n] for n in seats}, "seat_table_scenarios": seats}}
+
+
+wildcard_constraints:
+    row=r"\d\d",
+
+
+rule sweep_base:
+    """Base solve (mesh refinement) and the grid line through the base seat, warm from seat to seat."""
+    input:
+        unpack(sweep_upstream),
+        markers=sweep_markers,
+        code=SWEEP_CODE,
+    output:
+        json=sweep_file("base", "base.json"),
+        npz=sweep_file("base", "base.npz"),
+        timing=sweep_file("base", "timing.json"),
+    params:
+        settings=sweep_settings,
+        sweep_dir=lambda wildcards: sweep_dir(wildcards.subject),
+    log:
+        subject_results("{subject}", "logs", "sweep_base.log"),
+    threads: 1
+    resources:
+        mem_mb=SWEEP_RES["mem_mb"],
+        runtime=SWEEP_RES["base_runtime_min"],
+    script:
+        "../scripts/sweep_base.py"
+
+
+rule sweep_row:
+    """One row of the seat grid (fixed x), each seat warm from the nearest solved one; multistarts at fixed seats."""
+    input:
+        unpack(sweep_upstream),
+        base_json=sweep_file("base", "base.json"),
+        base_npz=sweep_file("base", "base.npz"),
+        markers=sweep_markers,
+        code=SWEEP_CODE,
+    output:
+        json=sweep_file("rows", "row_{row}.json"),
+        npz=sweep_file("rows", "row_{row}.npz"),
+        timing=sweep_file("rows", "row_{row}.timing.json"),
+    params:
+        settings=sweep_settings,
+        sweep_dir=lambda wildcards: sweep_dir(wildcards.subject),
+    log:
+        subject_results("{subject}", "logs", "sweep_row_{row}.log"),
+    threads: 1
+    resources:
+        mem_mb=SWEEP_RES["mem_mb"],
+        runtime=SWEEP_RES["row_runtime_min"],
+    script:
+        "../scripts/sweep_row.py"
+
+
+rule sweep_gather:
+    """grid.csv (one row per seat: offset, status, verified, start, figures of merit), summary.json, timing.json."""
+    input:
+        base=sweep_file("base", "base.json"),
+        base_timing=sweep_file("base", "timing.json"),
+        rows=expand(sweep_file("rows", "row_{row}.json"), row=SWEEP_ROWS, allow_missing=True),
+        row_timing=expand(sweep_file("rows", "row_{row}.timing.json"), row=SWEEP_ROWS, allow_missing=True),
+        upstream=lambda wildcards: list(sweep_upstream(wildcards).values()) + sweep_markers(wildcards),
+        code=src("sweep"),
+    output:
+        grid=report(
+            sweep_file("grid.csv"),
+            caption="../report/sweep_grid.rst",
+            category="Seat sweep",
+            subcategory="{subject}",
+            labels={"subject": "{subject}", "figure": "grid table"},
+        ),
+        summary=sweep_file("summary.json"),
+        timing=sweep_file("timing.json"),
+    params:
+        settings=sweep_settings,
+        sweep_dir=lambda wildcards: sweep_dir(wildcards.subject),
+    log:
+        subject_results("{subject}", "logs", "sweep_gather.log"),
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    script:
+        "../scripts/sweep_gather.py"
+
+
+rule sweep_sensitivity:
+    """Recommended seats and neighbours re-solved with the torque-generator parameters at ±1 SE."""
+    input:
+        unpack(sweep_upstream),
+        grid=sweep_file("grid.csv"),
+        base_json=sweep_file("base", "base.json"),
+        base_npz=sweep_file("base", "base.npz"),
+        rows=expand(sweep_file("rows", "row_{row}.npz"), row=SWEEP_ROWS, allow_missing=True),
+        markers=sweep_markers,
+        code=SWEEP_CODE,
+    output:
+        csv=sweep_file("sensitivity.csv"),
+        json=sweep_file("sensitivity.json"),
+        timing=sweep_file("sensitivity_timing.json"),
+    params:
+        settings=sweep_settings,
+        sweep_dir=lambda wildcards: sweep_dir(wildcards.subject),
+    log:
+        subject_results("{subject}", "logs", "sweep_sensitivity.log"),
+    threads: 1
+    resources:
+        mem_mb=SWEEP_RES["mem_mb"],
+        runtime=SWEEP_RES["sensitivity_runtime_min"],
+    script:
+        "../scripts/sweep_sensitivity.py"
+
+
+rule sweep_report:
+    """sweep.pdf (maps, boundary, thesis seats, best seats, Pareto front, sensitivity) and the key plot."""
+    input:
+        grid=sweep_file("grid.csv"),
+        summary=sweep_file("summary.json"),
+        base=sweep_file("base", "base.json"),
+        sensitivity=[sweep_file("sensitivity.json"), sweep_file("sensitivity.csv")] if SWEEP.sensitivity.enabled else [],
+        upstream=lambda wildcards: list(sweep_upstream(wildcards).values()) + sweep_markers(wildcards),
+        code=src("sweep"),
+    output:
+        pdf=report(
+            sweep_file("sweep.pdf"),
+            caption="../report/sweep.rst",
+            category="Seat sweep",
+            subcategory="{subject}",
+            labels={"subject": "{subject}", "figure": "sweep report"},
+        ),
+        png=report(
+            sweep_file("sweep_maps.png"),
+            caption="../report/sweep_maps.rst",
+            category="Seat sweep",
+            subcategory="{subject}",
+            labels={"subject": "{subject}", "figure": "push time and peak shoulder torque maps"},
+        ),
+    params:
+        settings=sweep_report_settings,
+        sweep_dir=lambda wildcards: sweep_dir(wildcards.subject),
+    log:
+        subject_results("{subject}", "logs", "sweep_report.log"),
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    script:
+        "../scripts/sweep_report.py"
+
+
+localrules:
+    sweep_gather,
+    sweep_report,
+
+
+if SWEEP.enabled:
+    SWEEP_OUTPUTS = ["grid.csv", "summary.json", "timing.json", "sweep.pdf", "sweep_maps.png"]
+    if SWEEP.sensitivity.enabled:
+        SWEEP_OUTPUTS += ["sensitivity.csv", "sensitivity.json"]
+    ALL_TARGETS.extend(subject_results(s, "sweep", f) for s in SUBJECTS for f in SWEEP_OUTPUTS)
