@@ -88,10 +88,19 @@ rule predictive_solve:
     params:
         settings=scenario_settings,
     threads: 1
+    resources:
+        mem_mb=1500,
+        runtime=20,
     log:
         subject_results("{subject}", "logs", "predictive_solve_{scenario}.log"),
     script:
         "../scripts/predictive_solve.py"
+
+
+# Plotting rules run on the submit host of a cluster (cheap, and they read many small files).
+localrules:
+    predictive_report,
+    predictive_seat_table,
 
 
 rule predictive_report:
@@ -114,6 +123,10 @@ rule predictive_report:
         family=lambda wildcards: {n: str(Path(subject_results(wildcards.subject, "predictive", n)))
                                   for n in family_members(wildcards.scenario)},
         settings=lambda wildcards: {"scenarios": PRED["scenarios"]},
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
     log:
         subject_results("{subject}", "logs", "predictive_report_{scenario}.log"),
     script:
@@ -141,6 +154,10 @@ rule predictive_seat_table:
         seats=lambda wildcards: {n: str(Path(subject_results(wildcards.subject, "predictive", n)))
                                  for n in SEAT_TABLE_SCENARIOS},
         settings=lambda wildcards: {"scenarios": {n: PRED["scenarios"][n] for n in SEAT_TABLE_SCENARIOS}},
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
     log:
         subject_results("{subject}", "logs", "predictive_seat_table.log"),
     script:

@@ -47,6 +47,10 @@ rule fit_torque:
         biodex_dir=lambda wildcards: subject_raw(wildcards.subject, "biodex"),
         literature_dir=str(Path(RAW, "literature")),
         settings=config["torque"],
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
     log:
         subject_results("{subject}", "logs", "fit_torque.log"),
     script:
