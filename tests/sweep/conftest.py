@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from sweep_helpers import SMALL_SWEEP, make_config, write_upstream
+from sweep_helpers import SMALL_MESH, SMALL_SWEEP, make_config, write_upstream
 
 
 @pytest.fixture(scope="session")
@@ -15,19 +15,15 @@ def input_files(tmp_path_factory) -> dict:
 
 @pytest.fixture(scope="session")
 def small_config() -> dict:
-    return make_config(SMALL_SWEEP)
+    return make_config(SMALL_SWEEP, mesh=SMALL_MESH)
 
 
 @pytest.fixture(scope="session")
 def small_sweep(tmp_path_factory, input_files, small_config):
-    """Base step, the three row jobs, gather and sensitivity of the small grid; returns its folder."""
-    from handrim.sweep.sensitivity import run_sensitivity
-    from handrim.sweep.stage import run_base, run_gather, run_row
+    """Base step, both spine halves, the three row jobs, gather and sensitivity of the small grid
+    (the Snakemake rules' functions, in their dependency order); returns its folder."""
+    from handrim.sweep.stage import run_all
 
     out = tmp_path_factory.mktemp("small_sweep")
-    run_base(input_files, small_config, out)
-    for row in range(3):
-        run_row(input_files, small_config, row, out, out)
-    run_gather(small_config, "wcB003", out, [p for p in input_files.values() if p is not None])
-    run_sensitivity(input_files, small_config, out)
+    run_all(input_files, small_config, "wcB003", out, processes=1, sensitivity=True, pdf=False)
     return out

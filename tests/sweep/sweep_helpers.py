@@ -33,6 +33,9 @@ BSIP_2D = ("segment,length_m,com_m,mass_kg,inertia_kgm2\n"
            "upper_arm,0.291,0.141,2.65,0.00253\n"
            "forearm,0.244,0.133,1.26,0.00301\n")
 
+#: the predictive mesh of the small sweep: coarser than the workflow's (the verification criterion
+#: is unchanged, 1e-4 rad), which keeps the fixture's base solve at a few seconds
+SMALL_MESH = {"initial_intervals": 12, "tolerance_rad": 5e-5}
 #: a 3 × 3 grid around the neutral seat (the base seat is the grid's top-centre point)
 SMALL_SWEEP = {
     "x_cm": {"start": -2, "stop": 2, "step": 2},

@@ -80,9 +80,7 @@ def test_an_unreachable_seat_is_an_infeasible_data_point(input_files):
 
 
 def test_a_row_job_is_deterministic(small_sweep, small_config, input_files, tmp_path):
-    for name in (BASE_JSON, BASE_NPZ):
-        (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
-        shutil.copy(small_sweep / name, tmp_path / name)
+    shutil.copytree(small_sweep / "base", tmp_path / "base")  # the base step and the spine halves
     run_row(input_files, small_config, 0, tmp_path, tmp_path)
     f = row_files(0)["json"]
     assert (tmp_path / f).read_bytes() == (small_sweep / f).read_bytes()

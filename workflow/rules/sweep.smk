@@ -1,7 +1,9 @@
 # Stage sweep (SPEC §9.1): the seat-position map. The maximum-effort problem of
 # sweep.base_scenario is solved at its seat (mesh refinement), then re-solved over the grid of
 # seat offsets as a continuation on the same NLP (the seat is an NLP parameter):
-#   sweep_base         base solve + the line through the base seat along x (the row jobs' starts)
+#   sweep_base         base solve (mesh refinement); its mesh is every seat's mesh
+#   sweep_spine        the column through the base seat along x, one job per side (wildcard
+#                      side = down/up of the base row): the row jobs' starting points
 #   sweep_row          one x value (wildcard row = index into sweep.x_cm), walking y, in parallel
 #   sweep_gather       grid.csv, summary.json, timing.json                       (local rule)
 #   sweep_sensitivity  recommended seats re-solved at ±1 SE of the torque-generator parameters
@@ -13,9 +15,13 @@
 from pathlib import Path
 
 from handrim.sweep.settings import SweepSettings
+from handrim.sweep.stage import side_of_row, spine_rows
 
 SWEEP = SweepSettings.from_config(config["sweep"])
 SWEEP_ROWS = [f"{i:02d}" for i in range(SWEEP.n_rows)]
+_BASE_SEAT = (config["predictive"]["scenarios"][SWEEP.base_scenario] or {}).get("seat_offset_cm") or [0, 0]
+SWEEP_BASE_ROW = SWEEP.nearest_index(float(_BASE_SEAT[0]), float(_BASE_SEAT[1]))[0]
+SWEEP_SIDES = [side for side in ("down", "up") if spine_rows(SWEEP, SWEEP_BASE_ROW, side)]
 SWEEP_CODE = src("sweep", "predictive", "ocp", "models", "torque")
 SWEEP_RES = config["sweep"]["resources"]
 
@@ -57,12 +63,21 @@ def sweep_report_settings(wildcards=None):
             "predictive": {"scenarios": {n: pred["scenarios"][n] for n in seats}, "seat_table_scenarios": seats}}
 
 
+def spine_inputs(wildcards):
+    """The spine half that holds this row's starting seat (none for the base row)."""
+    side = side_of_row(int(wildcards.row), SWEEP_BASE_ROW)
+    if side is None:
+        return []
+    return [subject_results(wildcards.subject, "sweep", "base", f"spine_{side}.{ext}") for ext in ("json", "npz")]
+
+
 wildcard_constraints:
     row=r"\d\d",
+    side="down|up",
 
 
 rule sweep_base:
-    """Base solve (mesh refinement) and the grid line through the base seat, warm from seat to seat."""
+    """Base solve with mesh refinement at the base scenario's seat; its final mesh is the sweep's."""
     input:
         unpack(sweep_upstream),
         markers=sweep_markers,
@@ -84,12 +99,38 @@ rule sweep_base:
         "../scripts/sweep_base.py"
 
 
+rule sweep_spine:
+    """The base seat's column on one side of the base row, each seat warm from its neighbour."""
+    input:
+        unpack(sweep_upstream),
+        base_json=sweep_file("base", "base.json"),
+        base_npz=sweep_file("base", "base.npz"),
+        markers=sweep_markers,
+        code=SWEEP_CODE,
+    output:
+        json=sweep_file("base", "spine_{side}.json"),
+        npz=sweep_file("base", "spine_{side}.npz"),
+        timing=sweep_file("base", "spine_{side}.timing.json"),
+    params:
+        settings=sweep_settings,
+        sweep_dir=lambda wildcards: sweep_dir(wildcards.subject),
+    log:
+        subject_results("{subject}", "logs", "sweep_spine_{side}.log"),
+    threads: 1
+    resources:
+        mem_mb=SWEEP_RES["mem_mb"],
+        runtime=SWEEP_RES["base_runtime_min"],
+    script:
+        "../scripts/sweep_spine.py"
+
+
 rule sweep_row:
     """One row of the seat grid (fixed x), each seat warm from the nearest solved one; multistarts at fixed seats."""
     input:
         unpack(sweep_upstream),
         base_json=sweep_file("base", "base.json"),
         base_npz=sweep_file("base", "base.npz"),
+        spine=spine_inputs,
         markers=sweep_markers,
         code=SWEEP_CODE,
     output:
@@ -114,6 +155,7 @@ rule sweep_gather:
     input:
         base=sweep_file("base", "base.json"),
         base_timing=sweep_file("base", "timing.json"),
+        spine_timing=expand(sweep_file("base", "spine_{side}.timing.json"), side=SWEEP_SIDES, allow_missing=True),
         rows=expand(sweep_file("rows", "row_{row}.json"), row=SWEEP_ROWS, allow_missing=True),
         row_timing=expand(sweep_file("rows", "row_{row}.timing.json"), row=SWEEP_ROWS, allow_missing=True),
         upstream=lambda wildcards: list(sweep_upstream(wildcards).values()) + sweep_markers(wildcards),

@@ -718,9 +718,13 @@ properties:
         description: >-
           IPOPT overrides for every solve of the sweep except the base solve (applied on top of
           predictive.solver). Keys as in predictive.solver, plus warm_mu_init and warm_bound_push of the
-          warm starts. The monotone barrier update took fewer iterations on warm starts than the adaptive one.
+          warm starts. Measured on the 11 × 11 grid: a seat change moves the switching times of the
+          near bang-bang maximum-effort solution, so a warm start with tiny bound pushes (1e-9) and
+          mu_init 1e-5 spends its first iterations in steps cut short at bounds; mu_init 1e-3, pushes
+          1e-3 and a looser barrier subproblem tolerance took about 30 % fewer iterations, and the
+          monotone update avoids the adaptive one's occasional very expensive iterations on cold starts.
         type: object
-        default: {mu_strategy: monotone}
+        default: {mu_strategy: monotone, warm_mu_init: 1.0e-3, warm_bound_push: 1.0e-3, barrier_tol_factor: 100}
         additionalProperties: true
       cold_restart:
         description: Solve a point cold (initial guess of the predictive stage) when its warm start fails to converge or no solved seat is available to start from.

@@ -129,7 +129,8 @@ def summarise(grid: pd.DataFrame, settings: SweepSettings, base: dict[str, Any])
 def timing_summary(timing: dict[str, Any]) -> dict[str, Any]:
     """Medians and totals of the wall times recorded by the base and row jobs."""
     warm, cold, verify, point = [], [], [], []
-    for block in [timing.get("base", {})] + list(timing.get("rows", {}).values()):
+    blocks = [timing.get("base", {})] + list((timing.get("spine") or {}).values()) + list(timing.get("rows", {}).values())
+    for block in blocks:
         for t in (block.get("points") or {}).values():
             for a in t.get("attempts", []) + (t.get("multistart") or {}).get("attempts", []):
                 (warm if a.get("kind") == "warm" else cold).append(a.get("solve_s", 0.0))
@@ -142,5 +143,6 @@ def timing_summary(timing: dict[str, Any]) -> dict[str, Any]:
     return {"warm_solves": len(warm), "median_warm_solve_s": med(warm), "cold_solves": len(cold),
             "median_cold_solve_s": med(cold), "median_verify_s": med(verify), "median_point_s": med(point),
             "base_job_s": timing.get("base", {}).get("total_s"),
+            "spine_jobs_s": {k: v.get("total_s") for k, v in (timing.get("spine") or {}).items()},
             "row_jobs_s": {k: v.get("total_s") for k, v in rows.items()},
-            "sum_of_jobs_s": float(sum(v.get("total_s", 0.0) for v in rows.values()) + (timing.get("base", {}).get("total_s") or 0.0))}
+            "sum_of_jobs_s": float(sum(b.get("total_s", 0.0) or 0.0 for b in blocks))}

@@ -26,7 +26,7 @@ DEFAULTS: dict[str, Any] = {
     "base_scenario": "neutral",
     "x_cm": {"start": -10.0, "stop": 10.0, "step": 2.0},
     "y_cm": {"start": -10.0, "stop": 10.0, "step": 2.0},
-    "solver": {"mu_strategy": "monotone"},
+    "solver": {"mu_strategy": "monotone", "warm_mu_init": 1e-3, "warm_bound_push": 1e-3, "barrier_tol_factor": 100},
     "cold_restart": True,
     "cold_max_iter": 250,
     "refine_unverified": True,

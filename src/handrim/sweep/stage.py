@@ -1,17 +1,21 @@
 """Stage ``sweep``: the seat-position grid as Snakemake jobs, and ``handrim sweep``.
 
 Steps (each a function here, a rule in ``workflow/rules/sweep.smk`` and a ``handrim sweep``
-sub-step; ``handrim sweep all`` runs them in one go, rows in parallel processes):
+sub-step; ``handrim sweep all`` runs them in one go, in the same dependency order, with the
+spine halves and rows in parallel processes):
 
 ``base``  (:func:`run_base`) — solve the base scenario cold with mesh refinement at its seat
-          (exactly the predictive stage's pipeline), fix its final mesh as the sweep mesh, then walk
-          the grid line through the base seat along x (the **spine**), each point warm from its
-          neighbour. Writes ``base/base.json`` (records, mesh, time weight) and ``base/base.npz``
-          (the spine's solutions: the row jobs' starting points).
-``row``   (:func:`run_row`) — one x value: start from the spine point of this row, add its
-          multistarts, walk outward along y (up, then down), each point warm from the nearest
-          solved seat. Writes ``rows/row_<i>.json`` (records), ``rows/row_<i>.npz`` (solutions, for
-          the sensitivity step) and ``rows/row_<i>.timing.json``.
+          (exactly the predictive stage's pipeline) and fix its final mesh as the sweep mesh.
+          Writes ``base/base.json`` (the base seat's record, mesh, time weight) and
+          ``base/base.npz`` (its solution).
+``spine`` (:func:`run_spine`, ``side`` = ``down``/``up``) — walk the grid column through the base
+          seat along x, away from it on one side, each seat warm from its neighbour: the starting
+          points of the row jobs. The two halves are independent jobs. Writes
+          ``base/spine_<side>.json`` / ``.npz`` / ``.timing.json``.
+``row``   (:func:`run_row`) — one x value: start from the spine seat of this row, add its
+          multistarts, walk outward along y (up, then down), each seat warm from the nearest
+          solved one. Writes ``rows/row_<i>.json`` (records), ``rows/row_<i>.npz`` (solutions,
+          for the sensitivity step) and ``rows/row_<i>.timing.json``.
 ``gather``(:func:`run_gather`) — ``grid.csv`` (one row per seat, columns in
           :data:`handrim.sweep.continuation.POINT_COLUMNS`), ``summary.json`` (counts, best seat per
           criterion, Pareto front, provenance) and ``timing.json`` (all wall times — the only
@@ -31,7 +35,7 @@ import logging
 import math
 import os
 import time
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from pathlib import Path
 from typing import Any
 
@@ -61,6 +65,11 @@ log = logging.getLogger(__name__)
 
 BASE_JSON, BASE_NPZ, BASE_TIMING = "base/base.json", "base/base.npz", "base/timing.json"
 GRID, SUMMARY, TIMING = "grid.csv", "summary.json", "timing.json"
+
+
+def spine_files(side: str) -> dict[str, str]:
+    stem = f"base/spine_{side}"
+    return {"json": f"{stem}.json", "npz": f"{stem}.npz", "timing": f"{stem}.timing.json"}
 
 
 def row_files(row: int) -> dict[str, str]:
@@ -112,7 +121,7 @@ def _settings_for_provenance(settings: SweepSettings, pconf: dict) -> dict:
 
 # ------------------------------------------------------------------------------------- base
 def run_base(paths: dict[str, Path | None], config: dict, out_dir: str | Path) -> dict[str, Any]:
-    """Base solve + spine (see the module docstring); returns the base.json content."""
+    """Base solve and the grid seat nearest to it (see the module docstring); returns base.json's content."""
     t_start = time.perf_counter()
     out = Path(out_dir)
     settings, pconf = _sweep_context(config)
@@ -132,15 +141,12 @@ def run_base(paths: dict[str, Path | None], config: dict, out_dir: str | Path) -
     i0, j0 = settings.nearest_index(bx, by)
     on_grid = math.isclose(settings.x_cm[i0], bx, abs_tol=1e-9) and math.isclose(settings.y_cm[j0], by, abs_tol=1e-9)
     base_source = replace_mesh(base.solution, mesh) if base.solution.success else None
-    base_rec = base_record(sweep, base, i0, j0) if on_grid else None
-    sources = {} if base_source is None else {(bx, by): (f"base({label(bx, by)})", base_source)}
-    priors = {(i0, j0): PointResult(base_rec, source=base_source, final=base.solution if base.ok else None,
-                                    timing={"total_s": t_base})} if on_grid else {}
-    results = sweep.walk([(i, j0) for i in walk_order(settings.n_rows, i0)], sources, priors=priors,
-                         progress=lambda r: log.info("spine %s: %s (%s)", label(r.record["x_cm"], r.record["y_cm"]),
-                                                     r.status, r.record["start"]))
-    results.sort(key=lambda r: r.key)
-    solutions = _solutions(results)
+    if on_grid:
+        result = PointResult(base_record(sweep, base, i0, j0), source=base_source,
+                             final=base.solution if base.ok else None, timing={"total_s": t_base})
+    else:  # the nearest grid seat, warm from the base seat
+        src = [(f"base({label(bx, by)})", base_source)] if base_source is not None else []
+        result = sweep.solve_point(i0, j0, src)
     doc = {
         "stage": "sweep", "step": "base", "base_scenario": settings.base_scenario,
         "x_cm": list(settings.x_cm), "y_cm": list(settings.y_cm),
@@ -148,13 +154,61 @@ def run_base(paths: dict[str, Path | None], config: dict, out_dir: str | Path) -
         "base_status": base.status, "base_reason": base.reason,
         "mesh": spec.to_dict(), "mesh_history": [h.to_dict(timing=False) for h in base.refinement.history],
         "time_weight": time_weight, "spine_col": j0,
-        "records": [r.record for r in results],
+        "records": [result.record],
     }
-    save_solutions(out / BASE_NPZ, spec, solutions, meta={"scales": sweep.scales.tolist()})
+    save_solutions(out / BASE_NPZ, spec, _solutions([result]), meta={"scales": sweep.scales.tolist()})
     write_json(out / BASE_JSON, doc)
     write_json(out / BASE_TIMING, {"base_solve_s": t_base, "sweep_build_s": sweep.build_time_s,
+                                   "points": {label(result.record["x_cm"], result.record["y_cm"]): result.timing},
+                                   "total_s": time.perf_counter() - t_start})
+    return doc
+
+
+def spine_rows(settings: SweepSettings, i0: int, side: str) -> list[int]:
+    """Rows whose spine seat a spine job solves, in walking order (outward from the base row)."""
+    if side == "up":
+        return list(range(i0 + 1, settings.n_rows))
+    if side == "down":
+        return list(range(i0 - 1, -1, -1))
+    raise ConfigError(f"spine side must be up or down, not {side!r}")
+
+
+def side_of_row(row: int, i0: int) -> str | None:
+    return None if row == i0 else ("up" if row > i0 else "down")
+
+
+def run_spine(paths: dict[str, Path | None], config: dict, side: str, base_dir: str | Path,
+              out_dir: str | Path) -> list[dict[str, Any]]:
+    """One half of the spine: the seats of the base seat's column on one side of the base row,
+    each warm from its neighbour towards the base seat. Returns the records."""
+    t_start = time.perf_counter()
+    settings, pconf = _sweep_context(config)
+    base_dir, out = Path(base_dir), Path(out_dir)
+    doc = _check_grid(read_doc(base_dir / BASE_JSON, "base"), settings, base_dir)
+    spec, base_sols, _meta = load_solutions(base_dir / BASE_NPZ)
+    i0, j0 = doc["base_index"]
+    inputs, _ref = load_inputs(paths)
+    sweep = SeatSweep(inputs, base_scenario_settings(pconf, settings.base_scenario), settings, spec.mesh(),
+                      doc["time_weight"])
+    sources = {}
+    if _key(i0, j0) in base_sols:
+        sources[settings.seat(i0, j0)] = (label(*settings.seat(i0, j0)), base_sols[_key(i0, j0)])
+    results = sweep.walk([(i, j0) for i in spine_rows(settings, i0, side)], sources,
+                         progress=lambda r: log.info("spine %s: %s (%s)", label(r.record["x_cm"], r.record["y_cm"]),
+                                                     r.status, r.record["start"]))
+    results.sort(key=lambda r: r.key)
+    f = spine_files(side)
+    save_solutions(out / f["npz"], spec, _solutions(results))
+    write_json(out / f["json"], {"stage": "sweep", "step": f"spine {side}", "records": [r.record for r in results]})
+    write_json(out / f["timing"], {"side": side, "build_s": sweep.build_time_s,
                                    "points": {label(r.record["x_cm"], r.record["y_cm"]): r.timing for r in results},
                                    "total_s": time.perf_counter() - t_start})
+    return [r.record for r in results]
+
+
+def _check_grid(doc: dict, settings: SweepSettings, folder: Path) -> dict:
+    if doc["x_cm"] != list(settings.x_cm) or doc["y_cm"] != list(settings.y_cm):
+        raise InputError(folder / BASE_JSON, "the base step was run with another grid; rerun it")
     return doc
 
 
@@ -191,24 +245,28 @@ def run_row(paths: dict[str, Path | None], config: dict, row: int, base_dir: str
     if not 0 <= row < settings.n_rows:
         raise ConfigError(f"sweep row {row} outside 0..{settings.n_rows - 1}")
     base_dir, out = Path(base_dir), Path(out_dir)
-    doc = read_doc(base_dir / BASE_JSON, "base")
-    spec, spine, _meta = load_solutions(base_dir / BASE_NPZ)
-    if doc["x_cm"] != list(settings.x_cm) or doc["y_cm"] != list(settings.y_cm):
-        raise InputError(base_dir / BASE_JSON, "the base job was run with another grid; rerun it")
-    inputs, _ref = load_inputs(paths)
-    mesh = spec.mesh()
-    sweep = SeatSweep(inputs, base_scenario_settings(pconf, settings.base_scenario), settings, mesh, doc["time_weight"])
+    doc = _check_grid(read_doc(base_dir / BASE_JSON, "base"), settings, base_dir)
+    spec, sols, _meta = load_solutions(base_dir / BASE_NPZ)
     i0, j0 = doc["base_index"]
+    records = list(doc["records"])
+    side = side_of_row(row, i0)
+    if side is not None:  # the row's own spine seat (and its side's others, as fallback sources)
+        f = spine_files(side)
+        records += read_doc(base_dir / f["json"], f"spine {side}")["records"]
+        _s, spine_sols, _m = load_solutions(base_dir / f["npz"])
+        sols.update(spine_sols)
+    inputs, _ref = load_inputs(paths)
+    sweep = SeatSweep(inputs, base_scenario_settings(pconf, settings.base_scenario), settings, spec.mesh(),
+                      doc["time_weight"])
     sources = {}
-    for key, sol in spine.items():
-        if key.endswith(FINAL):
-            continue
-        i, j = _unkey(key)
-        sources[settings.seat(i, j)] = (label(*settings.seat(i, j)), sol)
-    rec0 = next(r for r in doc["records"] if r["row"] == row)
-    prior = PointResult(rec0, source=spine.get(_key(row, j0)),
-                        final=spine.get(_key(row, j0) + FINAL, spine.get(_key(row, j0))) if rec0["status"] == "solved" else None,
-                        timing={"from": "base job"})
+    for key in sorted(sols, key=lambda k: _unkey(k.removesuffix(FINAL))):
+        if not key.endswith(FINAL):
+            i, j = _unkey(key)
+            sources[settings.seat(i, j)] = (label(*settings.seat(i, j)), sols[key])
+    rec0 = next(r for r in records if r["row"] == row)
+    prior = PointResult(rec0, source=sols.get(_key(row, j0)),
+                        final=sols.get(_key(row, j0) + FINAL, sols.get(_key(row, j0))) if rec0["status"] == "solved" else None,
+                        timing={"from": "base job" if side is None else f"spine {side} job"})
     results = sweep.walk([(row, j) for j in walk_order(settings.n_cols, j0)], sources,
                          multistart=lambda i, j: settings.is_multistart(i, j, (i0, j0)), priors={(row, j0): prior},
                          progress=lambda r: log.info("%s: %s (%s)", label(r.record["x_cm"], r.record["y_cm"]),
@@ -240,6 +298,7 @@ def run_gather(config: dict, subject: str, sweep_dir: str | Path, input_files: l
     grid = pd.DataFrame(records, columns=POINT_COLUMNS).sort_values(["row", "col"]).reset_index(drop=True)
     write_csv(d / GRID, grid)
     timing = {"base": _read_json(d / BASE_TIMING),
+              "spine": {side: _read_json(d / spine_files(side)["timing"]) for side in ("down", "up")},
               "rows": {i: _read_json(d / row_files(i)["timing"]) for i in range(settings.n_rows)}}
     timing["summary"] = analysis.timing_summary(timing)
     write_json(d / TIMING, timing)
@@ -268,30 +327,45 @@ def read_doc(path: Path, step: str) -> dict:
 
 
 # ------------------------------------------------------------------------------------- all
-def _row_worker(args):
-    paths, config, row, out = args
+def _worker(args):
+    kind, paths, config, arg, out = args
     for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(var, "1")
-    return run_row(paths, config, row, out, out)
+    if kind == "spine":
+        return kind, arg, run_spine(paths, config, arg, out, out)
+    return kind, arg, run_row(paths, config, arg, out, out)
 
 
 def run_all(paths: dict[str, Path | None], config: dict, subject: str, out_dir: str | Path, processes: int = 1,
             sensitivity: bool = True, pdf: bool = True) -> dict[str, float]:
-    """Every step in this process (rows in ``processes`` worker processes); returns wall times."""
+    """Every step in this process tree, in the workflow's dependency order (the two spine halves
+    and the rows in ``processes`` worker processes, each row as soon as its spine half is done);
+    returns wall times."""
     out = Path(out_dir)
     times: dict[str, float] = {}
     t0 = time.perf_counter()
-    run_base(paths, config, out)
+    doc = run_base(paths, config, out)
     times["base_s"] = time.perf_counter() - t0
     settings, _ = _sweep_context(config)
+    i0 = doc["base_index"][0]
     t1 = time.perf_counter()
-    jobs = [(paths, config, i, out) for i in range(settings.n_rows)]
+    rows_of = {side: spine_rows(settings, i0, side) for side in ("down", "up")}
+    first = [("spine", side) for side in ("down", "up") if rows_of[side]] + [("row", i0)]
     if processes > 1:
         with ProcessPoolExecutor(max_workers=processes) as pool:
-            list(pool.map(_row_worker, jobs))
+            pending = {pool.submit(_worker, (k, paths, config, a, out)) for k, a in first}
+            while pending:
+                done, pending = wait(pending, return_when=FIRST_COMPLETED)
+                for fut in done:
+                    kind, arg, _ = fut.result()
+                    if kind == "spine":
+                        pending |= {pool.submit(_worker, ("row", paths, config, i, out)) for i in rows_of[arg]}
     else:
-        for job in jobs:
-            _row_worker(job)
+        for k, a in first:
+            _worker((k, paths, config, a, out))
+        for side in ("down", "up"):
+            for i in rows_of[side]:
+                _worker(("row", paths, config, i, out))
     times["rows_s"] = time.perf_counter() - t1
     t2 = time.perf_counter()
     inputs = [p for p in paths.values() if p is not None]
@@ -314,7 +388,7 @@ def run_all(paths: dict[str, Path | None], config: dict, subject: str, out_dir: 
 
 
 # -------------------------------------------------------------------------------------- CLI
-STEPS = ("all", "base", "row", "gather", "sensitivity", "report")
+STEPS = ("all", "base", "spine", "row", "gather", "sensitivity", "report")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -324,6 +398,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--subject", default=None, help="subject (default: the config's first subject)")
     parser.add_argument("--out-dir", default=None, help="sweep folder (default: results/{subject}/sweep)")
     parser.add_argument("--row", type=int, default=None, help="row index (step row)")
+    parser.add_argument("--side", choices=("down", "up"), default=None, help="spine half (step spine): rows below or above the base row")
     parser.add_argument("--processes", type=int, default=1, help="worker processes for the rows (step all)")
     parser.add_argument("--torque-params", default=None, help="params.json (default: results/{subject}/torque/params.json)")
     parser.add_argument("--bsip", default=None, help="identified bsip_2d.csv (default: results/{subject}/bsip/bsip_2d.csv)")
@@ -348,7 +423,12 @@ def main(args: argparse.Namespace) -> int:
         print("sweep: " + ", ".join(f"{k} {v:.1f} s" for k, v in times.items()))
     elif args.step == "base":
         doc = run_base(paths, config, out)
-        print(f"sweep base: {doc['base_status']}; spine " + ", ".join(f"{r['x_cm']:+g}:{r['status']}" for r in doc["records"]))
+        print(f"sweep base: {doc['base_status']} ({doc['base_reason']})")
+    elif args.step == "spine":
+        if args.side is None:
+            raise ConfigError("handrim sweep spine needs --side down|up")
+        recs = run_spine(paths, config, args.side, out, out)
+        print(f"sweep spine {args.side}: " + ", ".join(f"{r['x_cm']:+g}:{r['status']}" for r in recs))
     elif args.step == "row":
         if args.row is None:
             raise ConfigError("handrim sweep row needs --row")

@@ -1,0 +1,114 @@
+"""Timing of the seat sweep (prints figures; never asserted by the tests).
+
+Runs the sweep of the workflow config (default: the full 11 × 11 grid) in one process tree — the
+base step, then the two spine halves and the row jobs in ``--processes`` worker processes
+(default 2, this machine's cores; each row as soon as its spine half is done), then gather —
+exactly the functions the Snakemake rules call, on the subject's upstream results, and prints:
+
+* total wall time of the grid (base + rows + gather) and of each part; the sensitivity step and
+  the PDF are timed separately (``--sensitivity``, ``--pdf``);
+* the median warm-started point: IPOPT time of the warm start, and the whole point (warm start,
+  verification, figures of merit);
+* medians of the cold starts and of the verification, the number of warm/cold solves;
+* the share of seats that verified (of all, and of those the arm can reach), how many needed a
+  cold restart after a failed warm start, multistarts, branch switches, mesh refinements;
+* the best seat per criterion.
+
+    python benchmarks/sweep.py [--config workflow/config.yaml] [--processes 2] [--keep DIR]
+                               [--sensitivity] [--pdf] [--grid 3x3]
+
+Inputs: ``results/{subject}/torque/params.json`` and ``results/{subject}/bsip/bsip_2d.csv``
+(run the torque and bsip stages first, e.g. ``snakemake --cores all results/wcB003/bsip/bsip_2d.csv``).
+Times are wall-clock seconds on this (shared) machine. A Snakemake run adds one interpreter
+start-up and NLP build per job (about 1–2 s each, 14 jobs on the default grid) and the rules'
+scheduling; the in-process pool here pays the start-up once per worker.
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import json
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_v, "1")
+
+from handrim.config import load_config  # noqa: E402
+from handrim.sweep.stage import GRID, SUMMARY, TIMING, input_paths, run_all  # noqa: E402
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--config", default="workflow/config.yaml")
+    ap.add_argument("--subject", default=None)
+    ap.add_argument("--processes", type=int, default=2)
+    ap.add_argument("--keep", default=None, help="write the sweep files here (default: a temporary folder)")
+    ap.add_argument("--sensitivity", action="store_true", help="time the sensitivity step too")
+    ap.add_argument("--pdf", action="store_true", help="time the PDF report too")
+    ap.add_argument("--grid", default=None, help="NxM: a reduced grid around the base seat (2 cm steps)")
+    args = ap.parse_args(argv)
+    config = load_config(args.config)
+    subject = args.subject or config["subjects"][0]
+    paths = input_paths(config, subject)
+    missing = [str(p) for p in paths.values() if p is not None and not Path(p).is_file()]
+    if missing:
+        print("missing inputs (run the torque and bsip stages first): " + ", ".join(missing), file=sys.stderr)
+        return 2
+    if args.grid:
+        n, m = (int(v) for v in args.grid.lower().split("x"))
+        config = copy.deepcopy(config)
+        config["sweep"]["x_cm"] = {"start": -2 * (n // 2), "stop": 2 * (n - 1 - n // 2), "step": 2}
+        config["sweep"]["y_cm"] = {"start": -2 * (m // 2), "stop": 2 * (m - 1 - m // 2), "step": 2}
+    out = Path(args.keep) if args.keep else Path(tempfile.mkdtemp(prefix="handrim_sweep_"))
+    t0 = time.perf_counter()
+    times = run_all(paths, config, subject, out, processes=args.processes, sensitivity=args.sensitivity, pdf=args.pdf)
+    wall = time.perf_counter() - t0
+    summary = json.loads((out / SUMMARY).read_text())
+    timing = json.loads((out / TIMING).read_text())
+    ts = timing["summary"]
+    warm_points = []
+    for block in [timing["base"]] + list(timing.get("spine", {}).values()) + list(timing["rows"].values()):
+        for t in block.get("points", {}).values():
+            att = t.get("attempts", [])
+            if att and att[0].get("kind") == "warm" and "total_s" in t:
+                warm_points.append(t["total_s"])
+    warm_points.sort()
+    med_point = warm_points[len(warm_points) // 2] if warm_points else float("nan")
+    grid_total = times["base_s"] + times["rows_s"] + times["gather_s"]
+    g = summary["grid"]
+    print(f"sweep of {subject}: {len(g['x_cm'])} x {len(g['y_cm'])} = {g['points']} seats, "
+          f"{args.processes} worker process(es); files in {out}")
+    print(f"  grid total            {grid_total:7.1f} s   (target < 60 s)")
+    print(f"    base step           {times['base_s']:7.1f} s   (base solve with mesh refinement)")
+    spine = ", ".join(f"{k} {v:.1f} s" for k, v in ts["spine_jobs_s"].items() if v)
+    print(f"    spine + row jobs    {times['rows_s']:7.1f} s   (spine halves {spine}; sum of the row jobs "
+          f"{sum(v or 0 for v in ts['row_jobs_s'].values()):.1f} s)")
+    print(f"    gather              {times['gather_s']:7.1f} s")
+    if "sensitivity_s" in times:
+        print(f"  sensitivity step      {times['sensitivity_s']:7.1f} s")
+    if "report_s" in times:
+        print(f"  PDF report            {times['report_s']:7.1f} s")
+    print(f"  median warm start     {ts['median_warm_solve_s']:7.3f} s   (IPOPT, {ts['warm_solves']} warm solves; target < 0.2 s)")
+    print(f"  median warm point     {med_point:7.3f} s   (warm start + verification + figures of merit)")
+    print(f"  median cold start     {(ts['median_cold_solve_s'] or float('nan')):7.3f} s   ({ts['cold_solves']} cold solves)")
+    print(f"  median verification   {ts['median_verify_s']:7.3f} s")
+    print(f"  verified              {summary['verified']} of {g['points']} ({100 * summary['verified_share']:.1f} %), "
+          f"{100 * summary['verified_share_of_reachable']:.1f} % of the reachable seats; statuses {summary['status_counts']}")
+    print(f"  cold restarts         {summary['cold_restarts']} (warm start failed); multistart seats "
+          f"{summary['multistart_points']}; branch switches {summary['branch_switches']}; "
+          f"accepted from a cold start {summary['accepted_from_cold']}; refined {summary['refined']}")
+    for c, b in summary["best"].items():
+        if b["x_cm"] is not None:
+            print(f"  best {c:28s} x {b['x_cm']:+5.1f} y {b['y_cm']:+5.1f} cm  {b['value']:.4f}")
+    print(f"  Pareto front          {len(summary['pareto_front'])} seat(s)")
+    print(f"  wall time of this script {wall:.1f} s; grid.csv: {out / GRID}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
