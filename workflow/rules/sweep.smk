@@ -46,20 +46,36 @@ def sweep_markers(wildcards):
     return [str(marker)] if marker.is_file() else []
 
 
-def sweep_settings(wildcards=None):
-    """What the sweep's solves depend on: the sweep section and the base scenario's predictive
-    settings (not the other scenarios: editing scenario A does not rerun the sweep)."""
+def _sweep_section(*drop):
+    """The sweep section without the keys a rule does not depend on (resources and `enabled`
+    never change a result), so that editing them reruns nothing."""
+    return {k: v for k, v in config["sweep"].items() if k not in ("resources", "enabled", *drop)}
+
+
+def _base_predictive():
+    """The base scenario's predictive settings (not the other scenarios: editing scenario A does
+    not rerun the sweep)."""
     pred = config["predictive"]
     shared = {k: v for k, v in pred.items() if k not in ("scenarios", "seat_table_scenarios")}
     base = SWEEP.base_scenario
-    return {"sweep": config["sweep"], "predictive": {**shared, "scenarios": {base: pred["scenarios"][base]}}}
+    return {**shared, "scenarios": {base: pred["scenarios"][base]}}
+
+
+def sweep_solve_settings(wildcards=None):
+    """What the base, spine and row solves depend on (not the criteria or the sensitivity)."""
+    return {"sweep": _sweep_section("criteria", "sensitivity"), "predictive": _base_predictive()}
+
+
+def sweep_settings(wildcards=None):
+    """What gather and the sensitivity re-solves depend on."""
+    return {"sweep": _sweep_section(), "predictive": _base_predictive()}
 
 
 def sweep_report_settings(wildcards=None):
     """The report also marks the thesis's seats (the predictive seat-table scenarios)."""
     pred = config["predictive"]
     seats = [n for n in pred["seat_table_scenarios"] if n in pred["scenarios"]]
-    return {"sweep": config["sweep"],
+    return {"sweep": _sweep_section(),
             "predictive": {"scenarios": {n: pred["scenarios"][n] for n in seats}, "seat_table_scenarios": seats}}
 
 
@@ -87,7 +103,7 @@ rule sweep_base:
         npz=sweep_file("base", "base.npz"),
         timing=sweep_file("base", "timing.json"),
     params:
-        settings=sweep_settings,
+        settings=sweep_solve_settings,
         sweep_dir=lambda wildcards: sweep_dir(wildcards.subject),
     log:
         subject_results("{subject}", "logs", "sweep_base.log"),
@@ -112,7 +128,7 @@ rule sweep_spine:
         npz=sweep_file("base", "spine_{side}.npz"),
         timing=sweep_file("base", "spine_{side}.timing.json"),
     params:
-        settings=sweep_settings,
+        settings=sweep_solve_settings,
         sweep_dir=lambda wildcards: sweep_dir(wildcards.subject),
     log:
         subject_results("{subject}", "logs", "sweep_spine_{side}.log"),
@@ -138,7 +154,7 @@ rule sweep_row:
         npz=sweep_file("rows", "row_{row}.npz"),
         timing=sweep_file("rows", "row_{row}.timing.json"),
     params:
-        settings=sweep_settings,
+        settings=sweep_solve_settings,
         sweep_dir=lambda wildcards: sweep_dir(wildcards.subject),
     log:
         subject_results("{subject}", "logs", "sweep_row_{row}.log"),
