@@ -52,7 +52,7 @@ def test_gather_marks_statuses_and_only_verified_seats_count(tmp_path):
     _write_fake_sweep(tmp_path, {
         0: [_record(0, 0, 0, 0, "solved", 0.34, 73.0, start="cold:base"), _record(0, 1, 0, 2, "solved", 0.33, 71.0),
             _record(0, 2, 0, 4, "infeasible")],
-        1: [_record(1, 0, 2, 0, "solved", 0.35, 70.0), _record(1, 1, 2, 2, "unverified"),
+        1: [_record(1, 0, 2, 0, "solved", 0.35, 70.0, start="cold:0"), _record(1, 1, 2, 2, "unverified"),
             _record(1, 2, 2, 4, "failed")],
     })
     grid = run_gather(config, "wcB003", tmp_path)
@@ -65,6 +65,7 @@ def test_gather_marks_statuses_and_only_verified_seats_count(tmp_path):
     summary = json.loads((tmp_path / SUMMARY).read_text())
     assert summary["status_counts"] == {"failed": 1, "infeasible": 1, "solved": 3, "unverified": 1}
     assert summary["verified"] == 3 and summary["verified_share_of_reachable"] == pytest.approx(3 / 5)
+    assert summary["accepted_from_cold"] == 1  # cold:0, not the base solve (cold:base)
     assert summary["best"]["push_time_s"]["x_cm"] == 0 and summary["best"]["push_time_s"]["y_cm"] == 2
     assert summary["best"]["peak_shoulder_torque_nm"]["x_cm"] == 2
     assert [(p["x_cm"], p["y_cm"]) for p in summary["pareto_front"]] == [(0, 2), (2, 0)]

@@ -113,7 +113,7 @@ def summarise(grid: pd.DataFrame, settings: SweepSettings, base: dict[str, Any])
         "verified": n_ver, "verified_share": n_ver / n if n else math.nan,
         "verified_share_of_reachable": n_ver / reachable if reachable else math.nan,
         "cold_restarts": int(grid["cold_restart"].astype(bool).sum()),
-        "accepted_from_cold": int(grid["start"].fillna("").str.startswith("cold:").sum()),
+        "accepted_from_cold": int(grid["start"].fillna("").str.match(r"^cold:\d").sum()),  # not the base solve
         "multistart_points": int(grid["multistart"].astype(bool).sum()),
         "branch_switches": int(grid["branch_switch"].astype(bool).sum()),
         "branch_switch_seats": [[float(r["x_cm"]), float(r["y_cm"])] for _, r in grid[grid["branch_switch"].astype(bool)].iterrows()],
