@@ -349,7 +349,13 @@ def run_all(paths: dict[str, Path | None], config: dict, subject: str, out_dir: 
     settings, _ = _sweep_context(config)
     i0 = doc["base_index"][0]
     t1 = time.perf_counter()
-    rows_of = {side: spine_rows(settings, i0, side) for side in ("down", "up")}
+    j0 = doc["base_index"][1]
+
+    def heavy_first(rows):  # rows with multistarts first, then the far ones (a shorter tail on the pool)
+        return sorted(rows, key=lambda i: (not any(settings.is_multistart(i, j, (i0, j0)) for j in range(settings.n_cols)),
+                                           -abs(i - i0)))
+
+    rows_of = {side: heavy_first(spine_rows(settings, i0, side)) for side in ("down", "up")}
     first = [("spine", side) for side in ("down", "up") if rows_of[side]] + [("row", i0)]
     if processes > 1:
         with ProcessPoolExecutor(max_workers=processes) as pool:
