@@ -122,8 +122,9 @@ def main() -> int:
             print(f"  {r[0]:8s} {r[1]:9s} {str(r[2]):10s} {str(r[3]):8s} {str(r[4]):>5s} {str(r[5]):>5s} "
                   + " ".join(cells))
     for timing in sorted(results.glob("*/sweep/timing.json")):
+        data = json.loads(timing.read_text())
         print(f"\nsweep timing ({timing.parts[-3]}):")
-        print("  " + json.dumps(json.loads(timing.read_text()), indent=2).replace("\n", "\n  "))
+        print("  " + json.dumps(data.get("summary", data), indent=2).replace("\n", "\n  "))
     if not args.keep:
         shutil.rmtree(workdir, ignore_errors=True)
     return 0

@@ -27,7 +27,7 @@ rule identify_bsip:
         pdf=report(
             subject_results("{subject}", "bsip", "bsip_identification.pdf"),
             caption="../report/bsip.rst",
-            category="bsip",
+            category="Body-segment parameters",
             labels={"subject": "{subject}", "figure": "BSIP identification"},
         ),
     params:

@@ -41,7 +41,7 @@ rule validate_invdyn:
         pdf=report(
             subject_results("{subject}", "invdyn", "invdyn_validation.pdf"),
             caption="../report/invdyn.rst",
-            category="invdyn",
+            category="Inverse dynamics",
             labels={"subject": "{subject}", "figure": "inverse-dynamics validation"},
         ),
     params:
