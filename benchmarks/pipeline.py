@@ -59,22 +59,22 @@ _STAMP = re.compile(r"^\[(\w{3} \w{3} +\d+ \d\d:\d\d:\d\d \d{4})\]$")
 def job_times(log: str) -> list[tuple[str, str, float]]:
     """(rule, wildcards, seconds) per job from Snakemake's log (start stamp → 'Finished' stamp)."""
     stamp = None
-    started: dict[str, tuple[datetime, str, str]] = {}
+    started: dict[str, list] = {}
     done: list[tuple[str, str, float]] = []
-    rule = wildcards = None
+    rule = current = None
     for line in log.splitlines():
-        m = _STAMP.match(line.strip())
+        text = line.strip()
+        m = _STAMP.match(text)
         if m:
             stamp = datetime.strptime(m.group(1), "%a %b %d %H:%M:%S %Y")
-            continue
-        text = line.strip()
-        if text.startswith(("rule ", "localrule ")):
-            rule, wildcards = text.split(" ", 1)[1].rstrip(":"), ""
-        elif text.startswith("wildcards:"):
-            wildcards = text.split(":", 1)[1].strip()
+        elif text.startswith(("rule ", "localrule ")):
+            rule = text.split(" ", 1)[1].rstrip(":")
         elif text.startswith("jobid:") and rule is not None and stamp is not None:
-            started[text.split(":", 1)[1].strip()] = (stamp, rule, wildcards)
+            current = text.split(":", 1)[1].strip()
+            started[current] = [stamp, rule, ""]
             rule = None
+        elif text.startswith("wildcards:") and current in started:
+            started[current][2] = text.split(":", 1)[1].strip()  # printed after the jobid
         elif text.startswith("Finished jobid:") and stamp is not None:
             jobid = text.split(":", 1)[1].split("(")[0].strip()
             if jobid in started:
