@@ -35,6 +35,7 @@ REFERENCE_ALIASES = {
     "q_wrist_deg": ("q_wrist_deg", "q_w_deg"),
     "q_wheel_deg": ("q_wheel_deg", "q_wc_deg"),
     "qd_wheel_rad_s": ("qd_wheel_rad_s", "qd_wc_rad_s"),
+    "tau_torso_nm": ("tau_torso_reference_nm", "tau_torso_nm"),
     "tau_shoulder_nm": ("tau_shoulder_reference_nm", "tau_shoulder_nm"),
     "tau_elbow_nm": ("tau_elbow_reference_nm", "tau_elbow_nm"),
     "tau_wrist_nm": ("tau_wrist_reference_nm", "tau_wrist_nm"),

@@ -189,7 +189,9 @@ def metrics(pb: PushProblem, sol: OCPSolution, nv: dict[str, np.ndarray] | None 
 REFERENCE_MAP = {
     "angles_deg": {"torso": "q_torso_deg", "shoulder": "q_shoulder_deg", "elbow": "q_elbow_deg",
                    "wrist": "q_wrist_deg", "wheel": "q_wheel_deg"},
-    "net_torque_nm": {"shoulder": "tau_shoulder_nm", "elbow": "tau_elbow_nm", "wrist": "tau_wrist_nm"},
+    # the torso too: the synthetic lab records it (the thesis could not compare it)
+    "net_torque_nm": {"torso": "tau_torso_nm", "shoulder": "tau_shoulder_nm", "elbow": "tau_elbow_nm",
+                      "wrist": "tau_wrist_nm"},
     "hand_force_n": {"tangential": "force_tangential_n", "normal": "force_normal_n"},
 }
 SIM_COLUMN = {

@@ -208,7 +208,7 @@ def _scaling_page(pdf: ReportPdf, name: str, s: dict, t: pd.DataFrame) -> None:
 def _submaximal_pages(pdf: ReportPdf, results: dict, reference: pd.DataFrame | None, own: str) -> None:
     torque_panels = [(j, f"act_{j}_nm", None, "activation torque (N·m)") for j in JOINTS]
     _series_axes(pdf, "Activation torques (Fig. 5.1 analogue)", torque_panels, results, reference)
-    net = [(j, f"net_{j}_nm", f"tau_{j}_nm" if j != "torso" else None, "net torque (N·m)") for j in JOINTS]
+    net = [(j, f"net_{j}_nm", f"tau_{j}_nm", "net torque (N·m)") for j in JOINTS]
     _series_axes(pdf, "Net joint torques (Fig. 5.2 analogue)", net, results, reference)
     s, t = results.get(own, (None, None))
     if _plottable(s) and t is not None:
