@@ -1,5 +1,7 @@
 # handrim workflow configuration. Every key is described (with its default) in
 # workflow/schemas/config.schema.yaml; keys left out take the schema default.
+# Write exponents with a sign (1.0e+9, 1.0e-5): YAML 1.1 reads 1.0e9 as text, and the
+# schema check then stops the run with "'1.0e9' is not of type 'number'".
 
 # Subjects to process: one folder each under raw_data/ (see raw_data/README.md).
 subjects:
