@@ -136,3 +136,17 @@ def test_multistart_and_branch_bookkeeping(grid):
     assert (grid.branch_switch.astype(bool) == (grid.objective_spread_rel.astype(float) > 1e-6)).all()
     assert np.isfinite(spread).all()
     assert not math.isnan(float(grid.iterations.max()))
+
+
+def test_warm_labelled_starts_were_true_warm_starts(small_sweep, grid):
+    """A seat accepted from ``warm:…`` was solved with IPOPT's primal-dual warm start, i.e. the
+    mesh rebuilt from the hand-over file compared equal to the source's (Mesh is idempotent)."""
+    spec, base_sols, _meta = load_solutions(small_sweep / BASE_NPZ)
+    assert all(s.mesh == spec.mesh() for s in base_sols.values())
+    sols = {}
+    for r in range(3):
+        sols.update(load_solutions(small_sweep / row_files(r)["npz"])[1])
+    warm = grid[grid.start.str.startswith("warm:") & ~grid.refined.astype(bool)]
+    assert len(warm) > 0
+    for rec in warm.itertuples():
+        assert sols[f"{rec.row},{rec.col}"].warm_started, rec.start

@@ -15,12 +15,31 @@ exceeded, the intervals with the largest errors are split first.
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import asdict, dataclass, field
 from typing import Callable, Sequence
 
 import casadi as ca
 import numpy as np
+
+
+def normalised_fractions(f) -> tuple[float, ...]:
+    """``f`` scaled to sum to 1 — unless it already does to within round-off, then unchanged.
+
+    Idempotent: dividing by the sum leaves a vector whose (correctly rounded, ``math.fsum``) sum
+    is within a few ulps of 1, which the test accepts, so ``Mesh(m.fractions) == m`` exactly.
+    (Always dividing, as before, moved the last bit in about two thirds of random cases, and a
+    mesh that compares unequal turns a warm start into a cold one.) Fractions that are already
+    normalised — ``Mesh.uniform``, ``split``, a mesh read back from a file — are kept bit for bit.
+    """
+    f = np.asarray(f, dtype=float)
+    tol = 4.0 * f.size * np.finfo(float).eps
+    for _ in range(4):  # one division suffices in practice; the loop only guards the tolerance
+        if abs(math.fsum(f) - 1.0) <= tol:
+            break
+        f = f / math.fsum(f)
+    return tuple(float(v) for v in f)
 
 
 @dataclass(frozen=True)
@@ -32,9 +51,9 @@ class Mesh:
 
     def __post_init__(self):
         f = np.asarray(self.fractions, dtype=float)
-        if f.ndim != 1 or f.size == 0 or np.any(f <= 0):
+        if f.ndim != 1 or f.size == 0 or not np.all(np.isfinite(f)) or np.any(f <= 0):
             raise ValueError("mesh fractions must be a non-empty list of positive numbers")
-        object.__setattr__(self, "fractions", tuple(float(v) for v in f / f.sum()))
+        object.__setattr__(self, "fractions", normalised_fractions(f))
         if self.degree < 1:
             raise ValueError("collocation degree must be >= 1")
 

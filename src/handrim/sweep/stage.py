@@ -135,12 +135,12 @@ def run_base(paths: dict[str, Path | None], config: dict, out_dir: str | Path) -
         raise InputError(None, f"sweep: base scenario {settings.base_scenario} could not be posed: {base.status} "
                                f"({base.reason}); choose a base_scenario whose seat the arm can reach")
     spec = MeshSpec.of(base.solution.mesh)
-    mesh = spec.mesh()
+    mesh = base.solution.mesh  # == spec.mesh(), the other jobs' mesh (Mesh construction is idempotent)
     time_weight = float(base.solution.p[2])
     sweep = SeatSweep(inputs, base_scenario_settings(pconf, settings.base_scenario), settings, mesh, time_weight)
     i0, j0 = settings.nearest_index(bx, by)
     on_grid = math.isclose(settings.x_cm[i0], bx, abs_tol=1e-9) and math.isclose(settings.y_cm[j0], by, abs_tol=1e-9)
-    base_source = replace_mesh(base.solution, mesh) if base.solution.success else None
+    base_source = base.solution if base.solution.success else None
     if on_grid:
         result = PointResult(base_record(sweep, base, i0, j0), source=base_source,
                              final=base.solution if base.ok else None, timing={"total_s": t_base})
@@ -210,13 +210,6 @@ def _check_grid(doc: dict, settings: SweepSettings, folder: Path) -> dict:
     if doc["x_cm"] != list(settings.x_cm) or doc["y_cm"] != list(settings.y_cm):
         raise InputError(folder / BASE_JSON, "the base step was run with another grid; rerun it")
     return doc
-
-
-def replace_mesh(sol, mesh):
-    """The base solution on the sweep mesh object (equal fractions up to the last bit)."""
-    from dataclasses import replace
-
-    return replace(sol, mesh=mesh)
 
 
 def base_record(sweep: SeatSweep, base, i0: int, j0: int) -> dict[str, Any]:

@@ -7,11 +7,11 @@ float64 bytes exactly, so a job that loads a neighbour's solution gets bit-ident
 the continuation is therefore the same in the workflow (one process per job) and in the
 benchmark (one process for everything), and grid.csv is identical between the two.
 
-The sweep's mesh is stored as the tuple its :class:`Mesh` was built from (``Mesh`` normalises its
-fractions on construction, and normalising twice can move the last bit, which would make two
-meshes unequal and silently turn a warm start into a cold one); :meth:`MeshSpec.mesh` rebuilds
-it, every job builds its NLP on it, and solutions on it are loaded back onto it. Solutions on a
-refined mesh (a point that needed refinement) carry their own fractions.
+The sweep's mesh is stored as its fractions (exact in JSON); :meth:`MeshSpec.mesh` rebuilds it —
+``Mesh`` construction is idempotent, so the rebuilt mesh equals the base solution's bit for bit
+(a mesh that compared unequal would silently turn a warm start into a cold one) — every job
+builds its NLP on it, and solutions on it are loaded back onto it. Solutions on a refined mesh (a
+point that needed refinement) carry their own fractions.
 
 Solve times are not stored (they are wall-clock, see ``timing.json``).
 """
