@@ -150,3 +150,18 @@ def test_two_clean_runs_give_identical_numeric_results(pipeline, tmp_path):
             assert a.read_bytes() == b.read_bytes(), rel
         else:
             assert _without_timing(json.loads(a.read_text())) == _without_timing(json.loads(b.read_text())), rel
+
+
+def test_malformed_export_stops_the_workflow_naming_file_and_line(tmp_path):
+    wd = scratch_copy(tmp_path / "bad")
+    export = sorted((wd / "raw_data" / SUBJECT / "biodex").glob("*isometric*"))[0]
+    lines = export.read_text().splitlines(keepends=True)
+    data_line = len(lines) - 5  # a sample row near the end
+    fields = lines[data_line].replace(",", " ").replace("\t", " ").split()
+    lines[data_line] = lines[data_line].replace(fields[3], "abc", 1)  # the TORQUE value
+    export.write_text("".join(lines))
+    run = snakemake(wd, "--cores", "1", f"results/{SUBJECT}/torque/params.json")
+    assert run.returncode != 0
+    message = run.stderr + run.stdout
+    assert f"{export.name}:{data_line + 1}:" in message, message[-3000:]
+    assert not results(wd, "torque").exists() or not any(results(wd, "torque").glob("*.json"))

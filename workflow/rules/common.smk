@@ -13,7 +13,7 @@ SRC = Path(workflow.basedir) / "src" / "handrim"
 ALL_TARGETS = []
 
 # Modules every stage uses (errors, atomic writers, config, report helpers).
-_CORE = ["__init__.py", "errors.py", "config.py", "io", "report"]
+_CORE = ["__init__.py", "errors.py", "config.py", "rulejob.py", "io", "report"]
 
 
 def src(*parts):
