@@ -12,8 +12,15 @@ Inputs default to the workflow's result files (run the torque and bsip stages fi
 with ``--repeat N`` the minimum of N runs is shown (the machine is shared, the minimum is the
 least disturbed figure). Threads are pinned to 1 (as in the workflow).
 
+JIT (``predictive.solver.jit``, override with ``--jit``): before any solve is timed, each
+scenario's per-interval functions are compiled (or loaded from the cache, ``--jit-cache``; pass an
+empty folder to measure a cold cache), and that one-off time is the ``compile`` column — the solve
+columns never include it.
+
 Columns
 -------
+jit         whether the per-interval functions ran compiled
+compile     one-off JIT compile of this scenario's functions (0 when cached or shared with an earlier scenario)
 build       problem assembly (symbolic model, actuators, OCP) + NLP transcription of the final mesh
 cold@N0     cold solve from the kinematic guess on the initial mesh (what the stage does first)
 cold@Nf     cold solve from the kinematic guess directly on the final (refined) mesh
@@ -35,20 +42,33 @@ for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 
 
 from handrim.config import load_config  # noqa: E402
-from handrim.ocp import Collocation, Verifier  # noqa: E402
+from handrim.ocp import Collocation, Verifier, jit  # noqa: E402
 from handrim.ocp.collocation import SolverOptions  # noqa: E402
+from handrim.ocp.structured import interval_functions  # noqa: E402
 from handrim.predictive.problem import PushProblem  # noqa: E402
 from handrim.predictive.settings import resolve_scenario  # noqa: E402
 from handrim.predictive.solve import initial_wheel_speed, solve_scenario  # noqa: E402
 from handrim.predictive.stage import default_paths, load_inputs  # noqa: E402
 
 
+def precompile(inputs, reference, settings) -> tuple[float, bool]:
+    """JIT-compile (or load from the cache) the scenario's per-interval functions; (seconds, compiled)."""
+    opts = SolverOptions.from_dict(settings.solver)
+    pb = PushProblem(inputs, settings)
+    pb.set_initial_wheel_speed(initial_wheel_speed(pb.settings, reference)[0])
+    before = jit.STATS.compile_s
+    fns = interval_functions(pb.ocp, settings.degree, opts.jit, opts.jit_cache_dir)
+    return jit.STATS.compile_s - before, fns.compiled
+
+
 def bench(inputs, reference, pconf, name):
     settings = resolve_scenario(pconf, name)
+    compile_s, compiled = precompile(inputs, reference, settings)
     t0 = time.perf_counter()
     res = solve_scenario(inputs, settings, reference)
     stage = time.perf_counter() - t0
-    row = {"scenario": name, "status": res.status, "stage": stage}
+    row = {"scenario": name, "status": res.status, "stage": stage, "compile": compile_s,
+           "jit": "yes" if compiled else "no"}
     if res.solution is None or not res.solution.success:
         return row
     sol = res.solution
@@ -70,7 +90,7 @@ def bench(inputs, reference, pconf, name):
     row["itf"] = cold.iterations if cold.success else f"{cold.iterations}({cold.status[:12]})"
     row["refine"] = sum(h.solve_time_s for h in res.refinement.history)
     row["it_all"] = sum(h.ipopt_iterations for h in res.refinement.history)
-    ver = Verifier(pb.ocp, sol.mesh.degree)
+    ver = res.verifier or Verifier(pb.ocp, sol.mesh.degree)
     t0 = time.perf_counter()
     rep = ver.verify(sol)
     row["verify"] = time.perf_counter() - t0
@@ -93,8 +113,15 @@ def main(argv=None) -> int:
     ap.add_argument("--torque-params", default=None)
     ap.add_argument("--scenario", nargs="*", default=None)
     ap.add_argument("--repeat", type=int, default=1)
+    ap.add_argument("--jit", choices=["auto", "true", "false"], default=None,
+                    help="override predictive.solver.jit")
+    ap.add_argument("--jit-cache", default=None, help="JIT library folder (an empty one measures a cold cache)")
     args = ap.parse_args(argv)
     config = load_config(args.config)
+    if args.jit is not None:
+        config["predictive"].setdefault("solver", {})["jit"] = args.jit
+    if args.jit_cache is not None:
+        config["predictive"].setdefault("solver", {})["jit_cache_dir"] = args.jit_cache
     subject = args.subject or config["subjects"][0]
     paths = default_paths(config, subject)
     if args.bsip:
@@ -106,8 +133,8 @@ def main(argv=None) -> int:
     t_inputs = time.perf_counter() - t0
     pconf = config["predictive"]
     names = args.scenario or list(pconf["scenarios"])
-    cols = ["scenario", "status", "verified", "N", "nlp", "build", "cold0", "it0", "coldf", "itf", "refine",
-            "it_all", "verify", "warm", "itw", "dtf_ms", "stage"]
+    cols = ["scenario", "status", "verified", "N", "nlp", "jit", "compile", "build", "cold0", "it0", "coldf", "itf",
+            "refine", "it_all", "verify", "warm", "itw", "dtf_ms", "stage"]
     rows = []
     for name in names:
         best = None
@@ -117,7 +144,7 @@ def main(argv=None) -> int:
                 best = r
             else:
                 for k, v in r.items():
-                    if isinstance(v, float) and k not in ("dtf_ms",) and isinstance(best.get(k), float):
+                    if isinstance(v, float) and k not in ("dtf_ms", "compile") and isinstance(best.get(k), float):
                         best[k] = min(best[k], v)
         rows.append(best)
         print(f"  done {name}: {best['status']}", file=sys.stderr, flush=True)
@@ -135,6 +162,11 @@ def main(argv=None) -> int:
     total = sum(r["stage"] for r in rows)
     print(f"sum of in-process stage pipelines: {total:.1f} s (one core; the workflow runs the scenarios as "
           "separate jobs on all cores and adds interpreter start-up and the PDF reports)")
+    st = jit.STATS
+    mode = config["predictive"].get("solver", {}).get("jit")
+    print(f"JIT ({mode}; cache {config['predictive'].get('solver', {}).get('jit_cache_dir') or jit.default_cache_dir()}): "
+          f"one-off compile {st.compile_s:.1f} s for {st.compiled} function(s), {st.cache_hits} cache hit(s), "
+          f"{st.fallbacks} fallback(s); not included in any solve column")
     return 0
 
 

@@ -17,6 +17,12 @@ exactly the functions the Snakemake rules call, on the subject's upstream result
     python benchmarks/sweep.py [--config workflow/config.yaml] [--processes 2] [--keep DIR]
                                [--sensitivity] [--pdf] [--grid 3x3]
 
+JIT (``predictive.solver.jit``, which the sweep shares; override with ``--jit``): the base
+scenario's per-interval functions are compiled (or loaded from the cache, ``--jit-cache``; an
+empty folder measures a cold cache) before the grid is timed, and that one-off time is printed
+on its own line; the jobs then load the libraries from the cache. (With ``--sensitivity`` the
+modified torque parameters are new code, compiled inside the sensitivity step.)
+
 Inputs: ``results/{subject}/torque/params.json`` and ``results/{subject}/bsip/bsip_2d.csv``
 (run the torque and bsip stages first, e.g. ``snakemake --cores all results/wcB003/bsip/bsip_2d.csv``).
 Times are wall-clock seconds on this (shared) machine. A Snakemake run adds one interpreter
@@ -39,7 +45,25 @@ for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_v, "1")
 
 from handrim.config import load_config  # noqa: E402
+from handrim.ocp import SolverOptions, jit  # noqa: E402
+from handrim.ocp.structured import interval_functions  # noqa: E402
+from handrim.predictive.problem import PushProblem  # noqa: E402
+from handrim.predictive.stage import load_inputs  # noqa: E402
+from handrim.sweep.continuation import base_scenario_settings  # noqa: E402
+from handrim.sweep.settings import SweepSettings  # noqa: E402
 from handrim.sweep.stage import GRID, SUMMARY, TIMING, input_paths, run_all  # noqa: E402
+
+
+def precompile(paths, config) -> tuple[float, bool]:
+    """Compile (or load) the sweep NLP's per-interval functions once, as the jobs will use them."""
+    settings = SweepSettings.from_config(config["sweep"])
+    scen = base_scenario_settings(config["predictive"], settings.base_scenario)
+    opts = SolverOptions.from_dict({**(scen.solver or {}), **settings.solver})
+    inputs, _ref = load_inputs(paths)
+    pb = PushProblem(inputs, scen)
+    before = jit.STATS.compile_s
+    fns = interval_functions(pb.ocp, scen.degree, opts.jit, opts.jit_cache_dir)
+    return jit.STATS.compile_s - before, fns.compiled
 
 
 def main(argv=None) -> int:
@@ -51,8 +75,14 @@ def main(argv=None) -> int:
     ap.add_argument("--sensitivity", action="store_true", help="time the sensitivity step too")
     ap.add_argument("--pdf", action="store_true", help="time the PDF report too")
     ap.add_argument("--grid", default=None, help="NxM: a reduced grid around the base seat (2 cm steps)")
+    ap.add_argument("--jit", choices=["auto", "true", "false"], default=None, help="override predictive.solver.jit")
+    ap.add_argument("--jit-cache", default=None, help="JIT library folder (an empty one measures a cold cache)")
     args = ap.parse_args(argv)
     config = load_config(args.config)
+    if args.jit is not None:
+        config["predictive"].setdefault("solver", {})["jit"] = args.jit
+    if args.jit_cache is not None:
+        config["predictive"].setdefault("solver", {})["jit_cache_dir"] = args.jit_cache
     subject = args.subject or config["subjects"][0]
     paths = input_paths(config, subject)
     missing = [str(p) for p in paths.values() if p is not None and not Path(p).is_file()]
@@ -65,6 +95,7 @@ def main(argv=None) -> int:
         config["sweep"]["x_cm"] = {"start": -2 * (n // 2), "stop": 2 * (n - 1 - n // 2), "step": 2}
         config["sweep"]["y_cm"] = {"start": -2 * (m // 2), "stop": 2 * (m - 1 - m // 2), "step": 2}
     out = Path(args.keep) if args.keep else Path(tempfile.mkdtemp(prefix="handrim_sweep_"))
+    compile_s, compiled = precompile(paths, config)
     t0 = time.perf_counter()
     times = run_all(paths, config, subject, out, processes=args.processes, sensitivity=args.sensitivity, pdf=args.pdf)
     wall = time.perf_counter() - t0
@@ -83,6 +114,10 @@ def main(argv=None) -> int:
     g = summary["grid"]
     print(f"sweep of {subject}: {len(g['x_cm'])} x {len(g['y_cm'])} = {g['points']} seats, "
           f"{args.processes} worker process(es); files in {out}")
+    sol_cfg = config["predictive"].get("solver", {})
+    print(f"  JIT compile (one-off) {compile_s:7.1f} s   (jit {sol_cfg.get('jit')}: "
+          f"{'compiled' if compiled else 'interpreted'}; cache {sol_cfg.get('jit_cache_dir') or jit.default_cache_dir()}; "
+          "not in the times below)")
     print(f"  grid total            {grid_total:7.1f} s   (target < 60 s)")
     print(f"    base step           {times['base_s']:7.1f} s   (base solve with mesh refinement)")
     spine = ", ".join(f"{k} {v:.1f} s" for k, v in ts["spine_jobs_s"].items() if v)

@@ -2,7 +2,13 @@
 
 from __future__ import annotations
 
+import os
+
 import pytest
+
+# unit tests run interpreted, also where they read workflow/config.yaml (jit: auto): no one-off
+# JIT compile; tests/ocp/test_ocp_jit.py covers JIT
+os.environ["HANDRIM_JIT"] = "false"
 
 from handrim.torque.params import write_torque_params
 from predictive_helpers import BSIP_2D, RAW, make_config, make_torque_params

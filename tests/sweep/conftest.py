@@ -3,7 +3,13 @@ run once per session through the same functions as the Snakemake rules."""
 
 from __future__ import annotations
 
+import os
+
 import pytest
+
+# unit tests run interpreted, also where they read workflow/config.yaml (jit: auto): no one-off
+# JIT compile; tests/ocp/test_ocp_jit.py covers JIT
+os.environ["HANDRIM_JIT"] = "false"
 
 from sweep_helpers import SMALL_MESH, SMALL_SWEEP, make_config, write_upstream
 

@@ -477,10 +477,59 @@ properties:
             exclusiveMinimum: 0
             default: 60
           mu_strategy:
-            description: IPOPT barrier-parameter update (adaptive or monotone).
+            description: >-
+              IPOPT barrier-parameter update (adaptive or monotone). Monotone: all seven default
+              scenarios solve and verify with push times within 1e-8 s and peak torques within 1e-4 N·m
+              of the adaptive update's, the cold first solves take fewer iterations on most scenarios, and
+              it avoids the adaptive update's occasional very expensive iterations (a cold solve at seat
+              (+10, −10) cm spent 60 s in 194 adaptive iterations, 0.4 s each in the barrier update,
+              before failing; monotone converged in about 1 s).
             type: string
             enum: [adaptive, monotone]
+            default: monotone
+          warm_mu_strategy:
+            description: >-
+              Barrier-parameter update of warm-started solves (seat re-solves, the time-weight check,
+              mesh-refinement rounds); null = mu_strategy. Measured on 1 cm seat changes of the seven
+              default scenarios: adaptive with warm_mu_init and warm_bound_push 1e-4 took 185 iterations
+              over 15 re-solves, against 192 with the former 1e-5/1e-9 (and 26–29 instead of 17–20 on the
+              worst maximum-effort cases) and 246 with monotone and 1e-3 (B: 8 instead of 16–18).
+            enum: [adaptive, monotone, null]
             default: adaptive
+          warm_mu_init:
+            description: Initial barrier parameter of warm-started solves (see warm_mu_strategy).
+            type: number
+            exclusiveMinimum: 0
+            default: 1.0e-4
+          warm_bound_push:
+            description: IPOPT's warm_start_bound_push, _bound_frac, _slack_bound_push, _slack_bound_frac and _mult_bound_push of warm-started solves.
+            type: number
+            exclusiveMinimum: 0
+            default: 1.0e-4
+          barrier_tol_factor:
+            description: IPOPT's barrier subproblem tolerance factor (IPOPT default 10); 100 = looser barrier subproblems, fewer iterations per barrier update.
+            type: number
+            exclusiveMinimum: 0
+            default: 100
+          jit:
+            description: >-
+              Compile the per-interval NLP functions (constraints, Jacobian, cost gradient, Hessian of
+              the Lagrangian) to machine code with the system's C compiler instead of interpreting them
+              (handrim.ocp.jit): warm re-solves about 2× faster. auto = when a C compiler (gcc, cc or
+              $CC) is found; true = always try; false = never. Without a compiler, or if compiling fails,
+              the solve falls back to the interpreted functions (logged, not an error). Results are
+              bit-identical either way (the generated code does the same floating-point operations in
+              the same order; no fused multiply-adds). The compile is a one-off per machine and model
+              (about 10 s per distinct problem formulation), cached on disk (jit_cache_dir).
+            enum: [auto, true, false]
+            default: auto
+          jit_cache_dir:
+            description: >-
+              Folder of the compiled libraries, keyed by a hash of the generated C code, compiler and
+              flags (safe for concurrent jobs: compile to a temporary name, atomic rename); null =
+              $HANDRIM_JIT_CACHE, else $XDG_CACHE_HOME/handrim/jit (~/.cache/handrim/jit).
+            type: [string, "null"]
+            default: null
       verification:
         description: Independent re-integration of every solution (CVODES) and the `verified` criterion.
         type: object
@@ -717,14 +766,13 @@ properties:
       solver:
         description: >-
           IPOPT overrides for every solve of the sweep except the base solve (applied on top of
-          predictive.solver). Keys as in predictive.solver, plus warm_mu_init and warm_bound_push of the
-          warm starts. Measured on the 11 × 11 grid: a seat change moves the switching times of the
+          predictive.solver, whose jit setting the sweep therefore shares). Keys as in predictive.solver. Measured on the 11 × 11 grid: a seat change moves the switching times of the
           near bang-bang maximum-effort solution, so a warm start with tiny bound pushes (1e-9) and
           mu_init 1e-5 spends its first iterations in steps cut short at bounds; mu_init 1e-3, pushes
           1e-3 and a looser barrier subproblem tolerance took about 30 % fewer iterations, and the
           monotone update avoids the adaptive one's occasional very expensive iterations on cold starts.
         type: object
-        default: {mu_strategy: monotone, warm_mu_init: 1.0e-3, warm_bound_push: 1.0e-3, barrier_tol_factor: 100}
+        default: {mu_strategy: monotone, warm_mu_strategy: monotone, warm_mu_init: 1.0e-3, warm_bound_push: 1.0e-3, barrier_tol_factor: 100}
         additionalProperties: true
       cold_restart:
         description: Solve a point cold (initial guess of the predictive stage) when its warm start fails to converge or no solved seat is available to start from.

@@ -67,6 +67,11 @@ class SolverOptions:
     nlp_scaling_method: str = "gradient-based"
     warm_mu_init: float = 1e-5
     warm_bound_push: float = 1e-9
+    warm_mu_strategy: str | None = None  # barrier update of warm-started solves (None: mu_strategy)
+    #: JIT compilation of the per-interval functions: "auto" (when a C compiler is found), "true",
+    #: "false" (see handrim.ocp.jit; results are identical either way); the library cache folder
+    jit: str | bool = "false"
+    jit_cache_dir: str | None = None
     extra: dict[str, Any] = field(default_factory=dict)
 
     @classmethod
@@ -87,6 +92,8 @@ class SolverOptions:
         if self.max_wall_time:
             o["max_wall_time"] = float(self.max_wall_time)
         if warm:
+            if self.warm_mu_strategy:
+                o["mu_strategy"] = self.warm_mu_strategy
             o.update({
                 "warm_start_init_point": "yes", "mu_init": self.warm_mu_init,
                 "warm_start_bound_push": self.warm_bound_push, "warm_start_bound_frac": self.warm_bound_push,
@@ -228,9 +235,12 @@ class Collocation:
         self.backend = backend
         nv = nx + nu + nz
         self.n_variables = nx + N * d * nv + (1 if free_tf else 0)
+        self.jit_compiled = False  # per-interval functions JIT-compiled (structured backend only)
         if backend == "structured":
             from handrim.ocp.structured import build_structured_nlp
-            self._nlp, self._derivatives = build_structured_nlp(ocp, mesh, self.n_variables)
+            self._nlp, self._derivatives, fns = build_structured_nlp(
+                ocp, mesh, self.n_variables, self.options.jit, self.options.jit_cache_dir)
+            self.jit_compiled = fns.compiled
         elif backend == "sx":
             self._nlp, self._derivatives = self._build_sx(ocp, mesh, C, B), {}
         else:
@@ -319,6 +329,13 @@ class Collocation:
             if max_iter is not None:
                 ipopt["max_iter"] = int(max_iter)
             opts = {"ipopt": ipopt, "print_time": False, "error_on_fail": False, **self._derivatives}
+            if self.backend == "structured":
+                # f, g and the multipliers as IPOPT reports them at its final iterate, instead of a
+                # re-evaluation through CasADi's "nlp_grad" (a reverse-mode derivative of the whole
+                # NLP graph, built for every solver; the parameter multipliers are never used) —
+                # which JIT-compiled interval functions could not provide. Same in both modes, so
+                # compiled and interpreted solves give identical results.
+                opts.update(no_nlp_grad=True, calc_f=False, calc_g=False, calc_lam_p=False, calc_lam_x=False)
             self._solvers[key] = ca.nlpsol("ocp_warm" if warm else "ocp", "ipopt", self._nlp, opts)
         return self._solvers[key]
 

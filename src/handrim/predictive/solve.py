@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from handrim.ocp import Collocation, Mesh, RefinementResult, SolverOptions, Verifier, refine
+from handrim.ocp import Collocation, Mesh, RefinementResult, SolverOptions, Verifier, jit, refine
 from handrim.ocp.collocation import OCPSolution
 from handrim.ocp.verify import VerificationReport
 from handrim.predictive.inputs import ReferencePush
@@ -48,6 +48,7 @@ class ScenarioResult:
     time_weight_check: dict[str, Any] | None = None
     timing: dict[str, float] = field(default_factory=dict)
     transcription: Collocation | None = None
+    verifier: Verifier | None = None            # built once, reused by resolve_at_seat
 
     @property
     def ok(self) -> bool:
@@ -95,7 +96,9 @@ def solve_scenario(inputs: ProblemInputs, settings: ScenarioSettings,
     ver_cfg = settings.verification
     verifier = Verifier(pb.ocp, settings.degree, rtol=float(ver_cfg.get("rtol", 1e-12)),
                         atol=float(ver_cfg.get("atol", 1e-12)))
+    result.verifier = verifier
     t1 = time.perf_counter()
+    jit_before = jit.STATS.compile_s
     factors = [float(f) for f in (settings.time_weight_homotopy or [])] if settings.free_final_time and p[2] > 0 else []
     ref = refine(lambda mesh: Collocation(pb.ocp, mesh, solver),
                  Mesh.uniform(int(mesh_cfg.get("initial_intervals", 20)), settings.degree), p, guess,
@@ -104,6 +107,7 @@ def solve_scenario(inputs: ProblemInputs, settings: ScenarioSettings,
                  max_rounds=int(mesh_cfg.get("max_rounds", 4)), max_split=int(mesh_cfg.get("max_split", 4)),
                  first_solve=(lambda tr, pp, g: continuation_solve(tr, pp, g, factors)) if factors else None)
     timing["refinement_total_s"] = time.perf_counter() - t1
+    timing["jit_compile_s"] = jit.STATS.compile_s - jit_before  # one-off (0 when cached or off)
     timing["build_s"] = sum(r.build_time_s for r in ref.history)
     timing["solve_s"] = sum(r.solve_time_s for r in ref.history)
     timing["final_mesh_build_s"] = ref.history[-1].build_time_s
@@ -208,7 +212,10 @@ def resolve_at_seat(result: ScenarioResult, seat_offset_m: tuple[float, float], 
     if not verify:
         return "solved", sol, None, "optimal (not verified)"
     ver_cfg = result.settings.verification
-    verifier = Verifier(pb.ocp, sol.mesh.degree, rtol=float(ver_cfg.get("rtol", 1e-12)), atol=float(ver_cfg.get("atol", 1e-12)))
+    verifier = result.verifier
+    if verifier is None or verifier.degree != sol.mesh.degree:  # CVODES set-up: ~0.1 s, once per scenario
+        verifier = result.verifier = Verifier(pb.ocp, sol.mesh.degree, rtol=float(ver_cfg.get("rtol", 1e-12)),
+                                              atol=float(ver_cfg.get("atol", 1e-12)))
     rep = verifier.verify(sol, deviation_tol=float(ver_cfg.get("deviation_tol_rad", 1e-4)),
                           drift_tol=float(ver_cfg.get("drift_tol_m", 1e-8)))
     if rep.verified:
