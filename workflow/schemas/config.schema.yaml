@@ -511,6 +511,16 @@ properties:
             type: number
             exclusiveMinimum: 0
             default: 100
+          warm_ipopt:
+            description: >-
+              Further IPOPT options of warm-started solves only. With JIT the linear solves are most of a
+              warm re-solve: MUMPS's QAMD ordering (mumps_pivot_order 6) without MUMPS's own scaling (the
+              NLP is scaled already) measured about 25 % faster per iteration, with the same iterations
+              and optima, on 1 cm seat changes of the seven default scenarios and on the seat grid. Not
+              for cold solves: one cold multistart on the grid took 20 s instead of 2 s with them.
+            type: object
+            default: {mumps_pivot_order: 6, mumps_scaling: 0, mumps_permuting_scaling: 0}
+            additionalProperties: true
           jit:
             description: >-
               Compile the per-interval NLP functions (constraints, Jacobian, cost gradient, Hessian of

@@ -68,6 +68,7 @@ class SolverOptions:
     warm_mu_init: float = 1e-5
     warm_bound_push: float = 1e-9
     warm_mu_strategy: str | None = None  # barrier update of warm-started solves (None: mu_strategy)
+    warm_ipopt: dict[str, Any] = field(default_factory=dict)  # further IPOPT options of warm-started solves only
     #: JIT compilation of the per-interval functions: "auto" (when a C compiler is found), "true",
     #: "false" (see handrim.ocp.jit; results are identical either way); the library cache folder
     jit: str | bool = "false"
@@ -102,6 +103,8 @@ class SolverOptions:
                 "warm_start_mult_bound_push": self.warm_bound_push,
             })
         o.update(self.extra)
+        if warm:
+            o.update(self.warm_ipopt or {})
         return o
 
 
