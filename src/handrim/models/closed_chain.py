@@ -97,19 +97,19 @@ class ClosedChain2D:
         P = self.space
         q = ca.SX.sym("q", 4)
         qt, qs, qe, qwc = q[0], q[1], q[2], q[3]
-        qw_placeholder = ca.SX.sym("q_w")
+        qw_free = ca.SX.sym("q_w")
         mb = MultibodyModel(q, P.p, gravity=ca.vertcat(0, -P["gravity"], 0))
-        distal = add_planar_segments(mb, P, {"torso": qt, "upper_arm": qs, "forearm": qe, "hand": qw_placeholder})
+        distal = add_planar_segments(mb, P, {"torso": qt, "upper_arm": qs, "forearm": qe, "hand": qw_free})
         mb.add_body("wheel", None, Revolute(qwc), (0.0, 0.0, 0.0), inertia=P["wheel_inertia"])
 
         # orientation closure: absolute hand angle = wheel angle + (grip - contact offset);
         # linear in the wrist angle, so it is solved exactly for it and substituted.
         r = mb.planar_angle("hand") - mb.planar_angle("wheel") - (P["grip_angle"] - P["contact_offset"])
-        coef = ca.jacobian(r, qw_placeholder)
-        if ca.depends_on(coef, ca.vertcat(q, qw_placeholder)) or coef.is_zero():  # pragma: no cover
+        coef = ca.jacobian(r, qw_free)
+        if ca.depends_on(coef, ca.vertcat(q, qw_free)) or coef.is_zero():  # pragma: no cover
             raise RuntimeError("orientation closure is not linear in the wrist angle")
-        qw_expr = -ca.substitute(r, qw_placeholder, ca.SX(0.0)) / coef
-        mb.substitute(qw_placeholder, qw_expr)
+        qw_expr = -ca.substitute(r, qw_free, ca.SX(0.0)) / coef
+        mb.substitute(qw_free, qw_expr)
 
         a0, rr = P["contact_offset"], P["rim_radius"]
         rim_local = ca.vertcat(rr * ca.sin(a0), rr * ca.cos(a0), 0)
@@ -122,10 +122,10 @@ class ClosedChain2D:
         tau = ca.SX.sym("tau", 4)
         tau_w = ca.SX.sym("tau_wheel")
         M, h = mb.mass_matrix(), mb.bias()
-        B = mb.torque_map([qt, qs, qe, qw_placeholder])
+        B = mb.torque_map([qt, qs, qe, qw_free])
         bw = mb.torque_map([qwc])
         phi, J, Jdqd = mb.constraints(), mb.constraint_jacobian(), mb.constraint_jdot_qdot()
-        qw = mb._apply_subs(qw_placeholder)
+        qw = mb._apply_subs(qw_free)
         contact = mb.point("hand", distal["hand"])
         rim = mb.point("wheel", rim_local)
         wrist = mb.origin("hand")
