@@ -10,8 +10,7 @@ import pytest
 # JIT compile; tests/ocp/test_ocp_jit.py covers JIT
 os.environ["HANDRIM_JIT"] = "false"
 
-from handrim.torque.params import write_torque_params
-from predictive_helpers import BSIP_2D, RAW, make_config, make_torque_params
+from upstream_fixtures import make_config, make_torque_params, write_upstream
 
 
 @pytest.fixture(scope="session")
@@ -21,11 +20,7 @@ def torque_params():
 
 @pytest.fixture(scope="session")
 def input_files(tmp_path_factory) -> dict:
-    d = tmp_path_factory.mktemp("inputs")
-    write_torque_params(d / "params.json", make_torque_params())
-    (d / "bsip_2d.csv").write_text(BSIP_2D, encoding="utf-8")
-    return {"torque_params": d / "params.json", "bsip_2d": d / "bsip_2d.csv",
-            "bsip_3d": RAW / "bsip_3d.csv", "session": RAW / "session.yaml", "reference": None}
+    return write_upstream(tmp_path_factory.mktemp("inputs"))
 
 
 @pytest.fixture(scope="session")

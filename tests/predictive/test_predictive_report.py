@@ -3,7 +3,7 @@ their status and reason (never drawn), and the seat table carries the thesis's v
 
 import pandas as pd
 
-from predictive_helpers import make_config
+from upstream_fixtures import make_config
 from handrim.predictive.report import difference_lines, seat_table, write_scenario_report, write_seat_table
 from handrim.predictive.stage import run_scenario
 

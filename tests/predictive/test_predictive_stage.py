@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from predictive_helpers import make_config
+from upstream_fixtures import make_config
 from handrim import cli
 from handrim.predictive.settings import resolve_scenario
 from handrim.predictive.solve import solve_scenario
@@ -112,7 +112,7 @@ def test_max_effort_neutral_and_time_weight(problem_inputs, default_config):
 
 
 def test_cli_writes_all_files(tmp_path, input_files, monkeypatch):
-    from predictive_helpers import ROOT
+    from upstream_fixtures import ROOT
 
     out = tmp_path / "cli" / "B"
     rc = cli.main(["solve", "--scenario", "B", "--config", str(ROOT / "workflow" / "config.yaml"),
@@ -126,7 +126,7 @@ def test_cli_writes_all_files(tmp_path, input_files, monkeypatch):
 
 
 def test_cli_bad_input_exits_2(tmp_path, input_files, capsys):
-    from predictive_helpers import ROOT
+    from upstream_fixtures import ROOT
 
     bad = tmp_path / "bsip_2d.csv"
     bad.write_text("segment,length_m\nupper_arm,0.3\n")

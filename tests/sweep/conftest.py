@@ -11,7 +11,18 @@ import pytest
 # JIT compile; tests/ocp/test_ocp_jit.py covers JIT
 os.environ["HANDRIM_JIT"] = "false"
 
-from sweep_helpers import SMALL_MESH, SMALL_SWEEP, make_config, write_upstream
+from upstream_fixtures import make_config, write_upstream
+
+#: the predictive mesh of the small sweep: coarser than the workflow's (the verification criterion
+#: is unchanged, 1e-4 rad), which keeps the fixture's base solve at a few seconds
+SMALL_MESH = {"initial_intervals": 12, "tolerance_rad": 5e-5}
+#: a 3 × 3 grid around the neutral seat (the base seat is the grid's top-centre point)
+SMALL_SWEEP = {
+    "x_cm": {"start": -2, "stop": 2, "step": 2},
+    "y_cm": {"start": -4, "stop": 0, "step": 2},
+    "multistart": {"stride": 2, "starts": 1},
+    "sensitivity": {"radius": 0, "variants": ["t0", "strength"]},
+}
 
 
 @pytest.fixture(scope="session")

@@ -25,7 +25,7 @@ from handrim.sweep.continuation import (
 from handrim.sweep.settings import SweepSettings
 from handrim.sweep.stage import BASE_JSON, BASE_NPZ, GRID, row_files, run_row
 from handrim.sweep.store import load_solutions, save_solutions
-from sweep_helpers import make_config
+from upstream_fixtures import make_config
 
 
 @pytest.fixture(scope="module")

@@ -17,7 +17,7 @@ from handrim.sweep.continuation import METRIC_COLUMNS, POINT_COLUMNS, empty_reco
 from handrim.sweep.report import PDF, PNG, write_report
 from handrim.sweep.settings import DEFAULTS, SweepSettings, axis_values
 from handrim.sweep.stage import BASE_JSON, BASE_TIMING, GRID, SUMMARY, TIMING, row_files, run_gather
-from sweep_helpers import ROOT, SCHEMA, make_config
+from upstream_fixtures import ROOT, SCHEMA, make_config
 
 TINY = {"x_cm": {"start": 0, "stop": 2, "step": 2}, "y_cm": {"start": 0, "stop": 4, "step": 2}}
 

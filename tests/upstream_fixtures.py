@@ -1,10 +1,10 @@
-"""Helpers of the predictive tests: torque parameters, identified BSIPs and configs as the upstream
-stages would deliver them (a uniquely named module, importable from the tests; pytest's
+"""Upstream inputs of the predictive and sweep tests, as finished torque and bsip stages would
+write them, and validated configs (a uniquely named module on the tests' ``pythonpath``; pytest's
 ``conftest`` is not a module to import from).
 
-The values are the thesis's published tables (the torque package's ``published`` module) and
-SPEC §2.6 literature defaults — used here as *fixture data*, the way a finished torque or bsip
-stage would deliver them; the predictive stage itself only ever reads files.
+Fixture data: the thesis's published tables (``handrim.torque.published``), SPEC §2.6 literature
+defaults, made-up standard errors (3 % of T0, used by the sweep's sensitivity page) and Table 3.2
+arm BSIPs. The stages themselves only ever read files.
 """
 
 from __future__ import annotations
@@ -24,26 +24,31 @@ from handrim.torque.params import (
     TorqueAngle,
     TorqueParams,
     YeadonTorqueVelocity,
+    write_torque_params,
 )
 
 DEG = math.pi / 180
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[1]
 SCHEMA = ROOT / "workflow" / "schemas" / "config.schema.yaml"
 RAW = ROOT / "raw_data" / "wcB003"
 #: identified arm BSIPs as the bsip stage would write them (fixture values: the thesis's Table 3.2)
 BSIP_2D = ("segment,length_m,com_m,mass_kg,inertia_kgm2,length_m_stderr,com_m_stderr,mass_kg_stderr,inertia_kgm2_stderr\n"
            "upper_arm,0.291,0.141,2.65,0.00253,0.001,0.001,0.01,0.0001\n"
            "forearm,0.244,0.133,1.26,0.00301,0.001,0.001,0.01,0.0001\n")
+#: made-up standard error of every fitted T0, as a fraction of T0
+T0_STDERR_FRACTION = 0.03
 
 
 def make_torque_params() -> TorqueParams:
+    """Torque generators of every joint from the thesis's Tables A.1, A.2, 4.1 and §2.6 defaults."""
     joints: dict = {}
     for joint in ("shoulder", "elbow"):
         joints[joint] = {}
         for action in ("flexor", "extensor"):
             a1 = published.TABLE_A1[(joint, action)]
             tv = YeadonTorqueVelocity(T0=a1["T0_nm"], wmax=a1["wmax_deg_s"] * DEG, wc=a1["wc_deg_s"] * DEG,
-                                      amin=a1["amin"], wr=a1["wr_deg_s"] * DEG, w1=a1["w1_deg_s"] * DEG)
+                                      amin=a1["amin"], wr=a1["wr_deg_s"] * DEG, w1=a1["w1_deg_s"] * DEG,
+                                      stderr={"T0": T0_STDERR_FRACTION * a1["T0_nm"], "amin": None})
             iso = published.ISOMETRIC_MAXIMA[(joint, action)]
             ta = TorqueAngle(published.TABLE_A2[(joint, action)]["coefficients"], iso)
             joints[joint][action] = JointAction(joint, action, iso, torque_velocity=tv, torque_angle=ta)
@@ -60,8 +65,17 @@ def make_torque_params() -> TorqueParams:
     return TorqueParams("fixture", True, joints, passive)
 
 
-def make_config(**predictive) -> dict:
-    """A validated workflow config whose ``predictive`` section is ``predictive`` + schema defaults."""
+def write_upstream(folder: Path) -> dict[str, Path | None]:
+    """params.json and bsip_2d.csv in ``folder``; the raw BSIP and session files of wcB003."""
+    folder.mkdir(parents=True, exist_ok=True)
+    write_torque_params(folder / "params.json", make_torque_params())
+    (folder / "bsip_2d.csv").write_text(BSIP_2D, encoding="utf-8")
+    return {"torque_params": folder / "params.json", "bsip_2d": folder / "bsip_2d.csv",
+            "bsip_3d": RAW / "bsip_3d.csv", "session": RAW / "session.yaml", "reference": None}
+
+
+def make_config(sweep: dict | None = None, **predictive) -> dict:
+    """A validated workflow config: ``sweep`` and ``predictive`` sections + schema defaults."""
     schema = yaml.safe_load(SCHEMA.read_text(encoding="utf-8"))
-    conf = {"subjects": ["wcB003"], "predictive": copy.deepcopy(predictive)}
+    conf = {"subjects": ["wcB003"], "predictive": copy.deepcopy(predictive), "sweep": copy.deepcopy(sweep or {})}
     return validate_config(conf, schema)
