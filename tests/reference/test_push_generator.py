@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from handrim.reference import cli as reference_cli
-from handrim.reference.push import PushDesign, build_files, synthesize
+from handrim.reference.push import DEG, PushDesign, planar_angles_deg, build_files, synthesize
 
 ROOT = Path(__file__).resolve().parents[2]
 RAW = ROOT / "raw_data"
@@ -60,9 +60,17 @@ def test_push_matches_the_specification(push):
     assert np.degrees(np.interp(i["push_end_s"], push.t, wheel[:, 0])) == pytest.approx(-76.8, abs=0.01)
     assert np.interp(i["push_start_s"], push.t, wheel[:, 1]) == pytest.approx(-2.6, abs=1e-3)
     assert wheel[k0:, 1].min() < -4.0  # the push speeds the wheel up
-    # the arm holds the rim: closure to round-off, posture near Table B.2 at push start
+    # the arm holds the rim: closure to round-off, the posture already on it (no adjustment)
     assert push.closure_error_m < 1e-10 and i["contact_gap_m"] < 1e-10
-    assert i["lateral_offset_m"] == pytest.approx(0.123, abs=0.002)
+    assert np.max(np.abs(i["initial_adjustment_deg"])) < 1e-6
+    # at push start the planar angles the invdyn stage computes are the thesis's measured ones
+    # (interpolated between the 100 Hz samples: a few hundredths of a degree), the hand at contact
+    # is within 1 cm of straight below the shoulder
+    planar = planar_angles_deg(push.q8, DEG * d.camber_deg)
+    at_start = [np.interp(i["push_start_s"], push.t, planar[:, j]) for j in range(3)]
+    assert at_start == pytest.approx([-28.1, 67.6, 27.1], abs=0.05)
+    assert abs(i["contact_lateral_m"]) < 0.01
+    assert i["lateral_offset_m"] == pytest.approx(0.085, abs=0.002)
     # noise: exported minus truth has the stated spread
     noise = push.kinematics_deg - np.degrees(np.column_stack([push.q8, wheel[:, 0]]))
     assert np.std(noise[:, 4]) == pytest.approx(0.3, rel=0.4)

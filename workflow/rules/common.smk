@@ -16,13 +16,16 @@ ALL_TARGETS = []
 _CORE = ["__init__.py", "errors.py", "config.py", "rulejob.py", "io", "report"]
 
 
-def src(*parts):
-    """Python files of the handrim package under the given sub-packages/modules, plus the core."""
+def src(*parts, exclude=()):
+    """Python files of the handrim package under the given sub-packages/modules, plus the core,
+    minus the modules in ``exclude`` (e.g. a stage's plotting module for its solve rule, so that
+    editing a figure does not rerun the solves)."""
     files = []
     for part in (*_CORE, *parts):
         path = SRC / part
         files.extend(sorted(path.rglob("*.py")) if path.is_dir() else [path])
-    return [str(f) for f in files]
+    skip = {SRC / e for e in exclude}
+    return [str(f) for f in files if f not in skip]
 
 
 def subject_raw(subject, *parts):

@@ -11,7 +11,8 @@ from snakemake.io import regex_from_filepattern
 PRED = config["predictive"]
 PRED_SCENARIOS = list(PRED["scenarios"])
 SEAT_TABLE_SCENARIOS = [s for s in PRED["seat_table_scenarios"] if s in PRED["scenarios"]]
-PRED_CODE = src("ocp", "predictive", "models", "torque", "bsip/__init__.py", "bsip/io.py")
+PRED_CODE = src("ocp", "predictive", "models", "torque", "bsip/__init__.py", "bsip/io.py",
+                exclude=("predictive/report.py",))
 
 
 def _scenario_kind(name):

@@ -22,7 +22,8 @@ SWEEP_ROWS = [f"{i:02d}" for i in range(SWEEP.n_rows)]
 _BASE_SEAT = (config["predictive"]["scenarios"][SWEEP.base_scenario] or {}).get("seat_offset_cm") or [0, 0]
 SWEEP_BASE_ROW = SWEEP.nearest_index(float(_BASE_SEAT[0]), float(_BASE_SEAT[1]))[0]
 SWEEP_SIDES = [side for side in ("down", "up") if spine_rows(SWEEP, SWEEP_BASE_ROW, side)]
-SWEEP_CODE = src("sweep", "predictive", "ocp", "models", "torque")
+SWEEP_CODE = src("sweep", "predictive", "ocp", "models", "torque",
+                 exclude=("predictive/report.py", "sweep/report.py"))
 SWEEP_RES = config["sweep"]["resources"]
 
 

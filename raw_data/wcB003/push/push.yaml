@@ -36,16 +36,16 @@ joint_torques:
     frame: internal
     frame_definition: "upper-arm segment frame of the lab software (not exported); orientation at calibration (first frame of the trial) below, columns = local x, y, z axes in lab coordinates"
     calibration_axes:
-      - [0.3137, 0.8631, 0.3958]
-      - [-0.8713, 0.4274, -0.2413]
-      - [-0.3774, -0.2691, 0.8861]
+      - [0.4223, 0.8917, -0.1626]
+      - [-0.8921, 0.4407, 0.0999]
+      - [0.1607, 0.1029, 0.9816]
   wrist:
     frame: internal
     frame_definition: "forearm segment frame of the lab software (not exported); orientation at calibration (first frame of the trial) below, columns = local x, y, z axes in lab coordinates"
     calibration_axes:
-      - [0.9085, 0.1339, 0.3958]
-      - [-0.0378, 0.9697, -0.2413]
-      - [-0.4161, 0.2043, 0.8861]
+      - [0.9722, 0.1684, -0.1626]
+      - [-0.1535, 0.9831, 0.0999]
+      - [0.1767, -0.0722, 0.9816]
   torso:
     frame: lab
     frame_definition: "lab frame (seat on torso at the hip); the thesis's lab had no torso joint, the synthetic lab provides it"

@@ -308,11 +308,11 @@ def _comparison_page(pdf: ReportPdf, name: str, s: dict) -> None:
         rows.append(["RMSDs against the reference push", "reference push not available", "see thesis §5.2"])
     notes_extra = []
     if ref.get("available") and "rmsd" in ref and "wrist" in ref["rmsd"].get("angles_deg", {}):
-        notes_extra.append("Wrist-angle RMSD: the reference push grips the rim in the Table B.2 posture, whose hand points "
-                           "almost along the rim radius (planar wrist angle near -3° at push start), while the closed "
-                           "chain's grip follows the SPEC §4 posture (wrist 58.4°, hand 54.6° to the radius): a "
-                           "near-constant offset of two postures, so this RMSD measures the grip as much as the motion "
-                           "(thesis: 58.4° simulated vs 27.1° measured at the start).")
+        notes_extra.append("Angle RMSDs: the reference push starts at the thesis's measured planar shoulder, elbow and "
+                           "wrist angles (-28.1°, 67.6°, 27.1°), the simulation at the SPEC §4 posture (-26.1°, 55.7°, "
+                           "58.4°) as in the thesis; with the hand welded to the rim in both, the 31° wrist offset "
+                           "of the two grips persists through the push, so the wrist RMSD measures the grip as much "
+                           "as the motion.")
     if ref.get("available") and "rmsd" in ref and "torso" in ref["rmsd"].get("net_torque_nm", {}):
         notes_extra.append("Torso-torque RMSD (not in the thesis, whose lab had no torso joint): the reference push's torso "
                            "follows the prescribed Table B.3 lean (36° to 56° in 0.342 s, about ±70 N·m of inertial "

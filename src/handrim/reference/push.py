@@ -23,7 +23,12 @@ inverse-dynamics software (the thesis's CSIO motion capture, SMARTWheel and Visu
 How the push is made (every number is a module constant or a :class:`PushDesign` field):
 
 Motion. The equivalent 3D model (:class:`handrim.models.Equivalent3D`) at 18° camber, Table B.1
-BSIPs, the Table B.2 posture projected onto the rim closure at push start. Torso and wheel are
+BSIPs. The arm grips the rim in the posture nearest Table B.2 (least squares in degrees, torso
+fixed) whose planar shoulder, elbow and wrist angles in the wheel plane at push start are the
+thesis's measured −28.1°, 67.6° and 27.1°, with the hand as near straight below the shoulder in the
+frontal view as those allow (:func:`start_posture`, a fixed-point iteration that
+accounts for the arm's motion between hand contact and push start; Table B.2 itself starts the
+push at −20°, 62° and −5°, far from the measured wrist). Torso and wheel are
 prescribed by Table B.3's half-sine shapes (erratum E4, the physical sign of the wheel term)
 scaled from 0.5 s to the push duration T = 0.342 s (frequency 1/(2T)): the torso goes from
 36.1° to 55.9°; the wheel rolls at ω0 = −2.6 rad/s at push start (0.79 m/s chair speed; the
@@ -38,9 +43,8 @@ remaining degree of freedom (the elbow's swivel about the shoulder-wrist line) f
 model's own dynamics under gravity and inertia with a weak postural spring-damper on the four
 arm angles towards the start posture (20 N·m/rad, 2 N·m·s/rad); without it the upper arm's
 tiny long-axis inertia lets the swivel run away late in the push. The index-3 DAE is integrated
-forwards from hand contact on the 100 Hz grid (closure projected every sample), starting from the
-adjusted Table B.2 arm posture projected onto the closure at the contact's wheel angle with no
-swivel velocity; at push start the arm is within 0.5° of the Table B.2 posture.
+forwards from hand contact on the 100 Hz grid (closure projected every sample), starting from that
+posture (on the closure to 1e-3°) at the contact's wheel angle with no swivel velocity.
 
 Hand load (prescribed in the wheel frame). Resultant ``R(s)`` over the contact, ``s`` the
 normalised push time: a sin² rise from hand contact (R = 0) and a sine fall to release (R = 0)
@@ -81,8 +85,10 @@ from typing import Any
 
 import casadi as ca
 import numpy as np
+from scipy.optimize import minimize
 
 from handrim.invdyn.io import KINEMATIC_COLUMNS, KINETIC_COLUMNS
+from handrim.invdyn.kinematics import forward_kinematics
 from handrim.io.atomic import write_text
 from handrim.models import Angles3D, Equivalent3D
 from handrim.models.multibody import make_function, rot_xyz, rot_z
@@ -105,6 +111,8 @@ JOINTS = ("shoulder", "elbow", "wrist", "torso")
 #: frame in which each joint's moment is resolved (the proximal segment; the torso's is the lab)
 RESOLVED_IN = {"shoulder": "torso", "elbow": "upper_arm", "wrist": "forearm", "torso": "lab"}
 TORQUE_COLUMNS = tuple(f"{j}_{a}_nm" for j in JOINTS for a in "xyz")
+#: planar shoulder, elbow and wrist angles of the thesis's measured push at its start (deg)
+MEASURED_START_PLANAR_DEG = (-28.1, 67.6, 27.1)
 
 
 def table_b1_bsip() -> Bsip3D:
@@ -135,7 +143,15 @@ class PushDesign:
     """Every choice behind the reference push (defaults: the committed wcB003 push)."""
 
     camber_deg: float = 18.0
-    initial_angles: Angles3D | None = None  # None = Table B.2
+    #: 3D arm posture at hand contact; None = the posture nearest Table B.2 whose wheel-plane
+    #: planar angles at push start are ``start_planar_deg`` (Table B.2 itself if that is None too)
+    initial_angles: Angles3D | None = None
+    #: planar shoulder, elbow, wrist angles at push start (deg): the thesis's measured ones (§5.2.1:
+    #: the 2D model started at -26.1/55.7/58.4° against -28.1/67.6/27.1° measured)
+    start_planar_deg: tuple[float, float, float] | None = MEASURED_START_PLANAR_DEG
+    #: with it, the contact's lateral position relative to the shoulder at hand contact (m, lab z,
+    #: + right): 0 = the hand straight below the shoulder in the frontal view
+    start_contact_lateral_m: float = 0.0
     duration_s: float = 0.342
     threshold_n: float = 15.0
     torso_start_rad: float = 0.63  # Table B.3 offset (36.1°)
@@ -369,18 +385,13 @@ def _rz(a: np.ndarray) -> np.ndarray:
     return out
 
 
-def synthesize(design: PushDesign | None = None) -> SynthesizedPush:
-    """Simulate, load, invert and sample one push (deterministic for a given design)."""
-    d = design or PushDesign()
-    bsip, session = table_b1_bsip(), reference_session(d.camber_deg)
-    camber = d.camber_deg * DEG
+def _arm_motion(d: PushDesign, angles: Angles3D | None, t: np.ndarray, load: HandLoad):
+    """The 3D model gripping the rim in ``angles`` at hand contact (t = 0) and its prescribed-motion
+    run sampled at ``t``: (model, torso motion, wheel motion, result)."""
     T = d.duration_s
-    load = HandLoad.build(d)
     t0 = -load.s_contact * T  # hand contact at t = 0
-    t_release = t0 + load.s_release * T
-    model = Equivalent3D(bsip, session, camber=camber, initial_angles=d.initial_angles,
-                         wheel_angle0=d.wheel_start_deg * DEG)
-
+    model = Equivalent3D(table_b1_bsip(), reference_session(d.camber_deg), camber=d.camber_deg * DEG,
+                         initial_angles=angles, wheel_angle0=d.wheel_start_deg * DEG)
     torso = _HalfSine(d.torso_start_rad, d.torso_start_rad + d.torso_range_rad, 0.0, t0, T)
     wheel = _HalfSine(d.wheel_start_deg * DEG, d.wheel_end_deg * DEG, d.wheel_speed0_rad_s, t0, T)
     qa_ref = model.initial_coordinates()[list(model.arm)]
@@ -388,12 +399,95 @@ def synthesize(design: PushDesign | None = None) -> SynthesizedPush:
     def arm_forces(_t, q, qd):
         return -d.arm_stiffness_nm_rad * (q[list(model.arm)] - qa_ref) - d.arm_damping_nm_s_rad * qd[list(model.arm)]
 
+    r = model.simulate_prescribed(t, torso, wheel, arm_forces=arm_forces)
+    if not r.success:  # pragma: no cover - the committed design integrates cleanly
+        raise RuntimeError(f"reference push simulation failed: {r.message}")
+    return model, torso, wheel, r
+
+
+def planar_angles_deg(q8: np.ndarray, camber: float) -> np.ndarray:
+    """(N, 3) wheel-plane planar shoulder, elbow, wrist angles (deg) of open-chain coordinates, as
+    the invdyn stage computes them from the exported angles."""
+    q8 = np.atleast_2d(q8)
+    session = reference_session(0.0)
+    k = forward_kinematics(q8[:, 0], q8[:, 1:4], q8[:, 4], q8[:, 5:8], table_b1_bsip(),
+                           np.array([session.hip_x_m, session.hip_y_m, 0.0]), camber)
+    return np.degrees(np.column_stack([k.planar["q_s"], k.planar["q_e"], k.planar["q_w"]]))
+
+
+def start_posture(d: PushDesign, load: HandLoad | None = None, tol_deg: float = 1e-3,
+                  max_rounds: int = 10) -> tuple[Angles3D, np.ndarray, int]:
+    """The contact posture whose planar angles at push start are ``d.start_planar_deg``.
+
+    At hand contact (t = 0, torso at Table B.2) the seven arm angles θ (deg) minimise
+    ``(lateral miss / 1 cm)² + (0.05 |θ - θ_B2|)²`` subject to the planar shoulder, elbow and wrist
+    angles in the wheel plane being ``target₀`` and the hand being on the rim (SLSQP) — the
+    posture nearest Table B.2 with the wanted planar angles and the hand at
+    ``d.start_contact_lateral_m`` from the shoulder as far as the two allow. The arm then moves
+    until the push starts; a fixed-point iteration on ``target₀`` (shifted by the miss at push
+    start) removes that motion. Returns (posture, planar angles reached at push start, rounds);
+    raises if the rounds do not bring the miss below ``tol_deg``.
+    """
+    load = load or HandLoad.build(d)
+    target = np.asarray(d.start_planar_deg, dtype=float)
+    camber = d.camber_deg * DEG
+    t_start = -load.s_contact * d.duration_s
+    b2 = np.degrees(Angles3D.table_b2().vector())
+    session = reference_session(d.camber_deg)
+    hip = np.array([session.hip_x_m, session.hip_y_m, 0.0])
+    bsip = table_b1_bsip()
+
+    def kinematics(x):
+        v = np.radians(np.concatenate([b2[:1], x]))
+        return forward_kinematics(v[0], v[None, 1:4], v[4], v[None, 5:8], bsip, hip, camber)
+
+    def objective(x):
+        k = kinematics(x)
+        lateral_cm = 100 * (float(k.points["contact"][0, 2] - k.points["shoulder"][0, 2]) - d.start_contact_lateral_m)
+        return lateral_cm ** 2 + 0.05 ** 2 * float(np.sum((x - b2[1:]) ** 2))
+
+    def equalities(x, aim):
+        k = kinematics(x)
+        planar = np.degrees([k.planar["q_s"][0], k.planar["q_e"][0], k.planar["q_w"][0]])
+        on_rim_mm = 1e3 * (float(np.hypot(*k.contact_in_plane[0])) - session.handrim_radius_m)
+        return np.concatenate([planar - aim, [on_rim_mm]])
+
+    aim, x = target.copy(), b2[1:].copy()
+    for rounds in range(1, max_rounds + 1):
+        sol = minimize(objective, x, method="SLSQP", options={"ftol": 1e-12, "maxiter": 500},
+                       constraints=[{"type": "eq", "fun": equalities, "args": (aim,)}])
+        if not sol.success or np.max(np.abs(equalities(sol.x, aim))) > 1e-6:
+            raise RuntimeError(f"no contact posture has the planar angles {aim.tolist()}: {sol.message}")
+        x = sol.x
+        angles = Angles3D.from_vector(np.radians(np.concatenate([b2[:1], x])))
+        _, _, _, r = _arm_motion(d, angles, np.array([0.0, t_start]), load)
+        reached = planar_angles_deg(r.open_chain_coordinates()[0][-1], camber)[0]
+        miss = target - reached
+        if np.max(np.abs(miss)) < tol_deg:
+            return angles, reached, rounds
+        aim = aim + miss
+    raise RuntimeError(f"no contact posture reaches the planar start angles {target.tolist()} within {tol_deg}° "
+                       f"(miss {miss.tolist()} after {max_rounds} rounds)")
+
+
+def synthesize(design: PushDesign | None = None) -> SynthesizedPush:
+    """Simulate, load, invert and sample one push (deterministic for a given design)."""
+    d = design or PushDesign()
+    bsip = table_b1_bsip()
+    session = reference_session(d.camber_deg)
+    camber = d.camber_deg * DEG
+    T = d.duration_s
+    load = HandLoad.build(d)
+    t0 = -load.s_contact * T  # hand contact at t = 0
+    t_release = t0 + load.s_release * T
+    angles, rounds = d.initial_angles, 0
+    if angles is None and d.start_planar_deg is not None:
+        angles, _, rounds = start_posture(d, load)
+
     dt = 1.0 / d.kinematics_rate_hz
     n_kin = int(math.floor(t_release / dt + 1e-9)) + 1
     t_kin = np.round(np.arange(n_kin) * dt, 12)
-    r = model.simulate_prescribed(t_kin, torso, wheel, arm_forces=arm_forces)
-    if not r.success:  # pragma: no cover - the committed design integrates cleanly
-        raise RuntimeError(f"reference push simulation failed: {r.message}")
+    model, torso, wheel, r = _arm_motion(d, angles, t_kin, load)
     q8, qd8, qdd8 = r.open_chain_coordinates()
     wheel_state = np.column_stack(wheel(t_kin))
     closure = float(r.closure_error.max())
@@ -453,6 +547,9 @@ def synthesize(design: PushDesign | None = None) -> SynthesizedPush:
         "axial_peak_n": float(np.max(np.abs(rim[:, 2]))),
         "lateral_offset_m": model.lateral_offset_m, "closure_error_m": closure, "contact_gap_m": contact_gap,
         "initial_adjustment_deg": model.initial.delta_deg.tolist(),
+        "contact_posture_deg": np.degrees(model.initial.adjusted.vector()).tolist(),
+        "posture_rounds": rounds,
+        "contact_lateral_m": float(r.joint_centres["contact"][0, 2] - r.joint_centres["shoulder"][0, 2]),
     }
     return SynthesizedPush(
         design=d, model=model, load=load, push_start_s=t0, push_end_s=t0 + T, t=t_kin, q8=q8, qd8=qd8,
@@ -549,15 +646,20 @@ def _readme(push: SynthesizedPush) -> str:
         f"(seed {d.seed}, fixed decimals), by `handrim generate-reference --only push` "
         "(`src/handrim/reference/push.py`); a test regenerates it byte for byte and the pipeline never calls "
         "the generator. The motion comes from the equivalent 3D model (Table B.1 segments) at "
-        f"{fmt(d.camber_deg, 0)}° camber, gripping the rim in the Table B.2 posture: torso and "
+        f"{fmt(d.camber_deg, 0)}° camber, gripping the rim in the posture nearest Table B.2 whose planar "
+        "shoulder, elbow and wrist angles in the wheel plane at push start are the thesis's measured "
+        f"{', '.join(fmt(a, 1) + '°' for a in d.start_planar_deg)} (3D start posture: shoulder X-Y-Z "
+        f"{', '.join(fmt(a, 1) + '°' for a in i['contact_posture_deg'][1:4])}, elbow {fmt(i['contact_posture_deg'][4], 1)}°, "
+        f"wrist X-Y-Z {', '.join(fmt(a, 1) + '°' for a in i['contact_posture_deg'][5:8])}; the hand "
+        f"{fmt(100 * i['contact_lateral_m'], 1)} cm to the right of the shoulder at contact, the hub "
+        f"{fmt(100 * i['lateral_offset_m'], 1)} cm): torso and "
         f"wheel follow Table B.3's half-sines scaled to a {fmt(d.duration_s, 3)} s push (torso 36.1° → 55.9°, "
         f"wheel {fmt(d.wheel_start_deg, 2)}° → {fmt(d.wheel_end_deg, 1)}°) with the wheel already rolling at "
         f"{fmt(d.wheel_speed0_rad_s, 1)} rad/s ({fmt(speed0, 2)} m/s chair speed) at push start — the thesis "
         "does not state the measured speed; this is SPEC §6's assumption — so the wheel speeds up to "
         f"{fmt(float(np.min(push.wheel[:, 1])), 1)} rad/s at mid-push and is back at its initial speed at push end "
         "(with this grip the arm reaches full extension near -83° of wheel angle), and the arm's remaining swivel "
-        "follows the model's own dynamics with a weak postural spring (at push start the arm is within 0.5° of "
-        "Table B.2). The hand load is prescribed in the wheel "
+        "follows the model's own dynamics with a weak postural spring. The hand load is prescribed in the wheel "
         "frame: a bell-shaped resultant that crosses 15 N exactly at push start and push end (hand contact "
         f"begins {fmt(1000 * i['push_start_s'], 0)}\u00a0ms before the push and release comes "
         f"{fmt(1000 * (i['release_s'] - i['push_end_s']), 0)}\u00a0ms after it, so the 15 N rule selects the push), "
