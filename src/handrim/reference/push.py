@@ -23,8 +23,7 @@ inverse-dynamics software (the thesis's CSIO motion capture, SMARTWheel and Visu
 How the push is made (every number is a module constant or a :class:`PushDesign` field):
 
 Motion. The equivalent 3D model (:class:`handrim.models.Equivalent3D`) at 18° camber, Table B.1
-BSIPs. The arm grips the rim in the posture nearest Table B.2 (least squares in degrees, torso
-fixed) whose planar shoulder, elbow and wrist angles in the wheel plane at push start are the
+BSIPs. The arm grips the rim in the posture nearest Table B.2 (in degrees, torso fixed) whose planar shoulder, elbow and wrist angles in the wheel plane at push start are the
 thesis's measured −28.1°, 67.6° and 27.1°, with the hand as near straight below the shoulder in the
 frontal view as those allow (:func:`start_posture`, a fixed-point iteration that
 accounts for the arm's motion between hand contact and push start; Table B.2 itself starts the
@@ -34,17 +33,17 @@ scaled from 0.5 s to the push duration T = 0.342 s (frequency 1/(2T)): the torso
 36.1° to 55.9°; the wheel rolls at ω0 = −2.6 rad/s at push start (0.79 m/s chair speed; the
 thesis does not state the measured speed, SPEC §6) and the Table B.3 half-sine adds what is
 needed to reach −76.8° at push end, so the wheel speed rises to −4.5 rad/s at mid-push and
-returns to ω0 at push end, like B.3's motion superposed on steady rolling. (A wheel still
-speeding up at push end is not an option with this grip: the arm reaches full extension near
-−83° of wheel angle, so a monotonic speed-up to the same end angle would leave no room for the
-release.) The same analytic functions continue smoothly through the margins before and after
-the push. The arm's one
+returns to ω0 at push end, like B.3's motion superposed on steady rolling. (This shape was
+chosen with the Table B.2 grip, whose arm reached full extension near −83° of wheel angle, so a
+wheel still speeding up at push end left no room for the release; at release the present grip's
+elbow is at 48°.) The same analytic functions continue smoothly through the margins before and
+after the push. The arm's one
 remaining degree of freedom (the elbow's swivel about the shoulder-wrist line) follows the
 model's own dynamics under gravity and inertia with a weak postural spring-damper on the four
 arm angles towards the start posture (20 N·m/rad, 2 N·m·s/rad); without it the upper arm's
 tiny long-axis inertia lets the swivel run away late in the push. The index-3 DAE is integrated
 forwards from hand contact on the 100 Hz grid (closure projected every sample), starting from that
-posture (on the closure to 1e-3°) at the contact's wheel angle with no swivel velocity.
+posture (already on the closure) at the contact's wheel angle with no swivel velocity.
 
 Hand load (prescribed in the wheel frame). Resultant ``R(s)`` over the contact, ``s`` the
 normalised push time: a sin² rise from hand contact (R = 0) and a sine fall to release (R = 0)
@@ -657,8 +656,8 @@ def _readme(push: SynthesizedPush) -> str:
         f"wheel {fmt(d.wheel_start_deg, 2)}° → {fmt(d.wheel_end_deg, 1)}°) with the wheel already rolling at "
         f"{fmt(d.wheel_speed0_rad_s, 1)} rad/s ({fmt(speed0, 2)} m/s chair speed) at push start — the thesis "
         "does not state the measured speed; this is SPEC §6's assumption — so the wheel speeds up to "
-        f"{fmt(float(np.min(push.wheel[:, 1])), 1)} rad/s at mid-push and is back at its initial speed at push end "
-        "(with this grip the arm reaches full extension near -83° of wheel angle), and the arm's remaining swivel "
+        f"{fmt(float(np.min(push.wheel[:, 1])), 1)} rad/s at mid-push and is back at its initial speed at push end, "
+        "and the arm's remaining swivel "
         "follows the model's own dynamics with a weak postural spring. The hand load is prescribed in the wheel "
         "frame: a bell-shaped resultant that crosses 15 N exactly at push start and push end (hand contact "
         f"begins {fmt(1000 * i['push_start_s'], 0)}\u00a0ms before the push and release comes "
