@@ -64,12 +64,12 @@ def test_push_matches_the_specification(push):
     assert push.closure_error_m < 1e-10 and i["contact_gap_m"] < 1e-10
     assert np.max(np.abs(i["initial_adjustment_deg"])) < 1e-6
     # at push start the planar angles the invdyn stage computes are the thesis's measured ones
-    # (interpolated between the 100 Hz samples: a few hundredths of a degree), the hand at contact
+    # (interpolated between the 100 Hz samples: a few hundredths of a degree), the hand then
     # is within 1 cm of straight below the shoulder
     planar = planar_angles_deg(push.q8, DEG * d.camber_deg)
     at_start = [np.interp(i["push_start_s"], push.t, planar[:, j]) for j in range(3)]
     assert at_start == pytest.approx([-28.1, 67.6, 27.1], abs=0.05)
-    assert abs(i["contact_lateral_m"]) < 0.01
+    assert abs(i["start_hand_lateral_m"]) < 0.01
     assert i["lateral_offset_m"] == pytest.approx(0.085, abs=0.002)
     # noise: exported minus truth has the stated spread
     noise = push.kinematics_deg - np.degrees(np.column_stack([push.q8, wheel[:, 0]]))

@@ -525,7 +525,7 @@ properties:
             description: >-
               Compile the per-interval NLP functions (constraints, Jacobian, cost gradient, Hessian of
               the Lagrangian) to machine code with the system's C compiler instead of interpreting them
-              (handrim.ocp.jit): warm re-solves about 2× faster. auto = when a C compiler (gcc, cc or
+              (handrim.ocp.jit): warm re-solves about 3× faster. auto = when a C compiler (gcc, cc or
               $CC) is found; true = always try; false = never. Without a compiler, or if compiling fails,
               the solve falls back to the interpreted functions (logged, not an error). Results are
               bit-identical either way (the generated code does the same floating-point operations in

@@ -43,7 +43,8 @@ model's own dynamics under gravity and inertia with a weak postural spring-dampe
 arm angles towards the start posture (20 N·m/rad, 2 N·m·s/rad); without it the upper arm's
 tiny long-axis inertia lets the swivel run away late in the push. The index-3 DAE is integrated
 forwards from hand contact on the 100 Hz grid (closure projected every sample), starting from that
-posture (already on the closure) at the contact's wheel angle with no swivel velocity.
+posture projected onto the closure at the contact's torso and wheel angles, with no swivel
+velocity.
 
 Hand load (prescribed in the wheel frame). Resultant ``R(s)`` over the contact, ``s`` the
 normalised push time: a sin² rise from hand contact (R = 0) and a sine fall to release (R = 0)
@@ -142,13 +143,14 @@ class PushDesign:
     """Every choice behind the reference push (defaults: the committed wcB003 push)."""
 
     camber_deg: float = 18.0
-    #: 3D arm posture at hand contact; None = the posture nearest Table B.2 whose wheel-plane
+    #: 3D arm posture at the push-start torso and wheel angles (the run starts from it projected
+    #: onto the closure at hand contact); None = the posture nearest Table B.2 whose wheel-plane
     #: planar angles at push start are ``start_planar_deg`` (Table B.2 itself if that is None too)
     initial_angles: Angles3D | None = None
     #: planar shoulder, elbow, wrist angles at push start (deg): the thesis's measured ones (§5.2.1:
     #: the 2D model started at -26.1/55.7/58.4° against -28.1/67.6/27.1° measured)
     start_planar_deg: tuple[float, float, float] | None = MEASURED_START_PLANAR_DEG
-    #: with it, the contact's lateral position relative to the shoulder at hand contact (m, lab z,
+    #: with it, the contact's lateral position relative to the shoulder in that posture (m, lab z,
     #: + right): 0 = the hand straight below the shoulder in the frontal view
     start_contact_lateral_m: float = 0.0
     duration_s: float = 0.342
@@ -385,8 +387,9 @@ def _rz(a: np.ndarray) -> np.ndarray:
 
 
 def _arm_motion(d: PushDesign, angles: Angles3D | None, t: np.ndarray, load: HandLoad):
-    """The 3D model gripping the rim in ``angles`` at hand contact (t = 0) and its prescribed-motion
-    run sampled at ``t``: (model, torso motion, wheel motion, result)."""
+    """The 3D model gripping the rim in ``angles`` (at the push-start torso and wheel angles) and its
+    prescribed-motion run sampled at ``t`` from hand contact (t = 0), where it starts from ``angles``
+    projected onto the closure: (model, torso motion, wheel motion, result)."""
     T = d.duration_s
     t0 = -load.s_contact * T  # hand contact at t = 0
     model = Equivalent3D(table_b1_bsip(), reference_session(d.camber_deg), camber=d.camber_deg * DEG,
@@ -418,13 +421,14 @@ def start_posture(d: PushDesign, load: HandLoad | None = None, tol_deg: float = 
                   max_rounds: int = 10) -> tuple[Angles3D, np.ndarray, int]:
     """The contact posture whose planar angles at push start are ``d.start_planar_deg``.
 
-    At hand contact (t = 0, torso at Table B.2) the seven arm angles θ (deg) minimise
+    At the push-start torso (Table B.2) and wheel angles the seven arm angles θ (deg) minimise
     ``(lateral miss / 1 cm)² + (0.05 |θ - θ_B2|)²`` subject to the planar shoulder, elbow and wrist
     angles in the wheel plane being ``target₀`` and the hand being on the rim (SLSQP) — the
     posture nearest Table B.2 with the wanted planar angles and the hand at
-    ``d.start_contact_lateral_m`` from the shoulder as far as the two allow. The arm then moves
-    until the push starts; a fixed-point iteration on ``target₀`` (shifted by the miss at push
-    start) removes that motion. Returns (posture, planar angles reached at push start, rounds);
+    ``d.start_contact_lateral_m`` from the shoulder as far as the two allow. The run starts 58 ms
+    earlier at hand contact, from θ projected onto the closure there, and the arm moves until the
+    push starts; a fixed-point iteration on ``target₀`` (shifted by the miss at push start)
+    removes that difference. Returns (posture, planar angles reached at push start, rounds);
     raises if the rounds do not bring the miss below ``tol_deg``.
     """
     load = load or HandLoad.build(d)
@@ -546,9 +550,9 @@ def synthesize(design: PushDesign | None = None) -> SynthesizedPush:
         "axial_peak_n": float(np.max(np.abs(rim[:, 2]))),
         "lateral_offset_m": model.lateral_offset_m, "closure_error_m": closure, "contact_gap_m": contact_gap,
         "initial_adjustment_deg": model.initial.delta_deg.tolist(),
-        "contact_posture_deg": np.degrees(model.initial.adjusted.vector()).tolist(),
+        "start_posture_deg": [float(np.degrees(np.interp(t0, t_kin, q8[:, j]))) for j in range(8)],
         "posture_rounds": rounds,
-        "contact_lateral_m": float(r.joint_centres["contact"][0, 2] - r.joint_centres["shoulder"][0, 2]),
+        "start_hand_lateral_m": float(np.interp(t0, t_kin, r.joint_centres["contact"][:, 2] - r.joint_centres["shoulder"][:, 2])),
     }
     return SynthesizedPush(
         design=d, model=model, load=load, push_start_s=t0, push_end_s=t0 + T, t=t_kin, q8=q8, qd8=qd8,
@@ -647,11 +651,12 @@ def _readme(push: SynthesizedPush) -> str:
         "the generator. The motion comes from the equivalent 3D model (Table B.1 segments) at "
         f"{fmt(d.camber_deg, 0)}° camber, gripping the rim in the posture nearest Table B.2 whose planar "
         "shoulder, elbow and wrist angles in the wheel plane at push start are the thesis's measured "
-        f"{', '.join(fmt(a, 1) + '°' for a in d.start_planar_deg)} (3D start posture: shoulder X-Y-Z "
-        f"{', '.join(fmt(a, 1) + '°' for a in i['contact_posture_deg'][1:4])}, elbow {fmt(i['contact_posture_deg'][4], 1)}°, "
-        f"wrist X-Y-Z {', '.join(fmt(a, 1) + '°' for a in i['contact_posture_deg'][5:8])}; the hand "
-        f"{fmt(100 * i['contact_lateral_m'], 1)} cm to the right of the shoulder at contact, the hub "
-        f"{fmt(100 * i['lateral_offset_m'], 1)} cm): torso and "
+        f"{', '.join(fmt(a, 1) + '°' for a in d.start_planar_deg)} (3D posture at push start: shoulder X-Y-Z "
+        f"{', '.join(fmt(a, 1) + '°' for a in i['start_posture_deg'][1:4])}, elbow {fmt(i['start_posture_deg'][4], 1)}°, "
+        f"wrist X-Y-Z {', '.join(fmt(a, 1) + '°' for a in i['start_posture_deg'][5:8])}; the hand "
+        f"{fmt(100 * abs(i['start_hand_lateral_m']), 1)} cm to the "
+        f"{'left' if i['start_hand_lateral_m'] < 0 else 'right'} of the shoulder, the hub "
+        f"{fmt(100 * i['lateral_offset_m'], 1)} cm to its right): torso and "
         f"wheel follow Table B.3's half-sines scaled to a {fmt(d.duration_s, 3)} s push (torso 36.1° → 55.9°, "
         f"wheel {fmt(d.wheel_start_deg, 2)}° → {fmt(d.wheel_end_deg, 1)}°) with the wheel already rolling at "
         f"{fmt(d.wheel_speed0_rad_s, 1)} rad/s ({fmt(speed0, 2)} m/s chair speed) at push start — the thesis "
