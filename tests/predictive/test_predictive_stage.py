@@ -125,6 +125,31 @@ def test_cli_writes_all_files(tmp_path, input_files, monkeypatch):
     assert (out / "predictive.pdf").read_bytes().startswith(b"%PDF")
 
 
+def test_cli_seat_offset_is_the_configured_seat(tmp_path, input_files, capsys):
+    """``--seat-offset DX DY`` answers the what-if question with the same solve as a scenario
+    configured at that seat (byte-identical trajectory), labelled with the seat."""
+    from upstream_fixtures import ROOT
+
+    from handrim.config import load_config
+
+    conf = load_config(ROOT / "workflow" / "config.yaml")
+    conf["predictive"]["scenarios"]["B"] = {**conf["predictive"]["scenarios"]["B"], "seat_offset_cm": [3, -4]}
+    (_r, configured), out_conf = _run(tmp_path, input_files, conf, "B", "configured")
+    common = ["--config", str(ROOT / "workflow" / "config.yaml"), "--torque-params", str(input_files["torque_params"]),
+              "--bsip", str(input_files["bsip_2d"]), "--session", str(input_files["session"]),
+              "--bsip3d", str(input_files["bsip_3d"]), "--reference", str(tmp_path / "none.csv"), "--no-pdf"]
+    out = tmp_path / "whatif" / "B"
+    assert cli.main(["solve", "--scenario", "B", "--seat-offset", "3", "-4", "--out-dir", str(out), *common]) == 0
+    printed = capsys.readouterr().out
+    assert "at seat (+3, -4) cm: solved" in printed and "peak shoulder torque" in printed
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["seat_offset_cm"] == pytest.approx([3.0, -4.0]) and summary["verified"] is True
+    assert configured["seat_offset_cm"] == pytest.approx([3.0, -4.0])
+    assert (out / "trajectory.csv").read_bytes() == (out_conf / "trajectory.csv").read_bytes()
+    # an unknown scenario is a configuration error (exit 2), not a solve
+    assert cli.main(["solve", "--scenario", "nope", "--seat-offset", "0", "0", "--out-dir", str(tmp_path / "n"), *common]) == 2
+
+
 def test_cli_bad_input_exits_2(tmp_path, input_files, capsys):
     from upstream_fixtures import ROOT
 

@@ -30,6 +30,7 @@ and reason and the command exits 0. Unreadable inputs exit 2 with ``file:line: p
 from __future__ import annotations
 
 import argparse
+import copy
 import logging
 import math
 import os
@@ -41,6 +42,7 @@ from typing import Any
 import pandas as pd
 
 from handrim.config import load_config
+from handrim.errors import ConfigError
 from handrim.io.atomic import write_csv, write_json
 from handrim.models.parameters import read_bsip_3d, read_session
 from handrim.predictive import outputs
@@ -205,12 +207,30 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--session", default=None, help="session.yaml (default: raw_data/{subject}/session.yaml)")
     parser.add_argument("--reference", default=None, help="reference push table (default: predictive.reference_push)")
     parser.add_argument("--no-pdf", action="store_true", help="write trajectory.csv and summary.json only")
+    parser.add_argument("--seat-offset", nargs=2, type=float, metavar=("DX", "DY"), default=None,
+                        help="what-if: solve the scenario with the seat (hip) moved DX cm forward and DY cm up "
+                             "from the session's position, instead of its configured seat_offset_cm")
+
+
+def with_seat_offset(pconf: dict, name: str, dx_cm: float, dy_cm: float) -> dict:
+    """A copy of the ``predictive`` config whose scenario ``name`` has its seat at (dx, dy) cm from
+    the session's hip position, labelled with it (the what-if question of ``--seat-offset``)."""
+    if name not in (pconf.get("scenarios") or {}):
+        raise ConfigError(f"unknown predictive scenario {name!r}; configured: {', '.join(pconf.get('scenarios') or {})}")
+    out = copy.deepcopy(pconf)
+    scenario = dict(out["scenarios"][name] or {})
+    scenario["seat_offset_cm"] = [float(dx_cm), float(dy_cm)]
+    scenario["label"] = f"{scenario.get('label') or name} at seat ({dx_cm:+g}, {dy_cm:+g}) cm"
+    out["scenarios"][name] = scenario
+    return out
 
 
 def main(args: argparse.Namespace) -> int:
     for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(var, "1")
     config = load_config(args.config, args.schema)
+    if args.seat_offset is not None:
+        config = {**config, "predictive": with_seat_offset(config["predictive"], args.scenario, *args.seat_offset)}
     subject = args.subject or config["subjects"][0]
     paths = default_paths(config, subject)
     for key, value in (("torque_params", args.torque_params), ("bsip_2d", args.bsip), ("bsip_3d", args.bsip3d),
@@ -226,9 +246,19 @@ def main(args: argparse.Namespace) -> int:
         raw = [p for k, p in paths.items() if p is not None and k != "reference" and Path(p).is_file()]
         write_scenario_report(out / PDF, args.scenario, family, config["predictive"], subject,
                               reference=paths.get("reference"), input_files=raw)
-    print(f"{args.scenario}: {summary['status']} — {summary['reason']}"
-          + (f"; push time {summary['results']['push_time_s']:.4f} s" if "results" in summary else ""))
+    print(_one_line(summary))
     return 0
+
+
+def _one_line(summary: dict) -> str:
+    """``label: status — reason; push time, peak shoulder torque, verified, wall time``."""
+    line = f"{summary.get('label') or summary.get('scenario')}: {summary['status']} — {summary['reason']}"
+    res = summary.get("results")
+    if res:
+        line += (f"; push time {res['push_time_s']:.4f} s, peak shoulder torque {res['peak_shoulder_torque_nm']:.1f} N·m, "
+                 f"verified {summary.get('verified')}")
+    total = (summary.get("timing") or {}).get("stage_total_s")
+    return line + (f" ({total:.1f} s)" if total is not None else "")
 
 
 def family_dirs(pconf: dict, name: str, root: Path) -> dict[str, Path]:
