@@ -195,3 +195,17 @@ def test_optional_limits_are_config_switches(problem_inputs):
     assert grip.status == "solved", grip.reason
     assert metrics(grip.problem, grip.solution)["peak_grip_moment_nm"] < m0["peak_grip_moment_nm"]
     assert m1["push_time_s"] == pytest.approx(0.342)
+
+
+def test_seat_comparison_line():
+    from handrim.predictive.stage import seat_comparison
+
+    base = {"seat_offset_cm": [0.0, 0.0], "status": "solved", "verified": True,
+            "results": {"push_time_s": 0.3400, "peak_shoulder_torque_nm": 72.9}}
+    new = {"seat_offset_cm": [0.0, -5.0], "status": "solved", "verified": True,
+           "results": {"push_time_s": 0.3395, "peak_shoulder_torque_nm": 78.2}}
+    line = seat_comparison(new, base)
+    assert line == "vs the configured seat (+0, +0) cm: push time 0.3400 s (-0.5 ms), peak shoulder torque 72.9 N·m (+5.3 N·m)"
+    # an unverified or failed side is never compared as if it had worked
+    assert "no comparison" in seat_comparison({**new, "verified": False}, base)
+    assert "no comparison" in seat_comparison({"status": "infeasible", "verified": False}, base)

@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import argparse
 import copy
+import json
 import logging
 import math
 import os
@@ -247,7 +248,24 @@ def main(args: argparse.Namespace) -> int:
         write_scenario_report(out / PDF, args.scenario, family, config["predictive"], subject,
                               reference=paths.get("reference"), input_files=raw)
     print(_one_line(summary))
+    if args.seat_offset is not None:
+        base = Path(config["results_dir"]) / subject / "predictive" / args.scenario / SUMMARY
+        if base.is_file():
+            print(seat_comparison(summary, json.loads(base.read_text(encoding="utf-8"))))
     return 0
+
+
+def seat_comparison(new: dict, base: dict) -> str:
+    """One line: the what-if seat's push time and peak shoulder torque against the configured
+    seat's (the workflow's result of the same scenario), with the differences."""
+    seat = base.get("seat_offset_cm") or [0.0, 0.0]
+    head = f"vs the configured seat ({seat[0]:+g}, {seat[1]:+g}) cm"
+    if not (new.get("results") and base.get("results") and new.get("verified") and base.get("verified")):
+        return f"{head}: no comparison (status {base.get('status')} / {new.get('status')}, both must be verified)"
+    tn, tb = new["results"]["push_time_s"], base["results"]["push_time_s"]
+    sn, sb = new["results"]["peak_shoulder_torque_nm"], base["results"]["peak_shoulder_torque_nm"]
+    return (f"{head}: push time {tb:.4f} s ({1000 * (tn - tb):+.1f} ms), "
+            f"peak shoulder torque {sb:.1f} N·m ({sn - sb:+.1f} N·m)")
 
 
 def _one_line(summary: dict) -> str:
