@@ -23,13 +23,14 @@ inverse-dynamics software (the thesis's CSIO motion capture, SMARTWheel and Visu
 How the push is made (every number is a module constant or a :class:`PushDesign` field):
 
 Motion. The equivalent 3D model (:class:`handrim.models.Equivalent3D`) at 18° camber, Table B.1
-BSIPs. The arm grips the rim in the posture nearest Table B.2 (in degrees, torso fixed) whose planar shoulder, elbow and wrist angles in the wheel plane at push start are the
-thesis's measured −28.1°, 67.6° and 27.1°, with the hand as near straight below the shoulder in the
-frontal view as those allow (:func:`start_posture`, a fixed-point iteration that
-accounts for the arm's motion between hand contact and push start; Table B.2 itself starts the
-push at −20°, 62° and −5°, far from the measured wrist). Torso and wheel are
-prescribed by Table B.3's half-sine shapes (erratum E4, the physical sign of the wheel term)
-scaled from 0.5 s to the push duration T = 0.342 s (frequency 1/(2T)): the torso goes from
+BSIPs. The arm grips the rim in the posture nearest Table B.2 (in degrees, torso fixed) whose planar
+shoulder, elbow and wrist angles in the wheel plane at push start are the thesis's measured −28.1°,
+67.6° and 27.1°, with the hand as near straight below the shoulder in the frontal view as those
+allow (:func:`start_posture`, a fixed-point iteration that accounts for the arm's motion between
+hand contact and push start; Table B.2 itself starts the push at −20°, 62° and −5°, far from the
+measured wrist).
+Torso and wheel are prescribed by Table B.3's half-sine shapes (erratum E4, the physical sign of
+the wheel term) scaled from 0.5 s to the push duration T = 0.342 s (frequency 1/(2T)): the torso goes from
 36.1° to 55.9°; the wheel rolls at ω0 = −2.6 rad/s at push start (0.79 m/s chair speed; the
 thesis does not state the measured speed, SPEC §6) and the Table B.3 half-sine adds what is
 needed to reach −76.8° at push end, so the wheel speed rises to −4.5 rad/s at mid-push and
@@ -407,26 +408,30 @@ def _arm_motion(d: PushDesign, angles: Angles3D | None, t: np.ndarray, load: Han
     return model, torso, wheel, r
 
 
+def _hip() -> np.ndarray:
+    """Hip position of the reference session (lab, m)."""
+    session = reference_session(0.0)
+    return np.array([session.hip_x_m, session.hip_y_m, 0.0])
+
+
 def planar_angles_deg(q8: np.ndarray, camber: float) -> np.ndarray:
     """(N, 3) wheel-plane planar shoulder, elbow, wrist angles (deg) of open-chain coordinates, as
     the invdyn stage computes them from the exported angles."""
     q8 = np.atleast_2d(q8)
-    session = reference_session(0.0)
-    k = forward_kinematics(q8[:, 0], q8[:, 1:4], q8[:, 4], q8[:, 5:8], table_b1_bsip(),
-                           np.array([session.hip_x_m, session.hip_y_m, 0.0]), camber)
+    k = forward_kinematics(q8[:, 0], q8[:, 1:4], q8[:, 4], q8[:, 5:8], table_b1_bsip(), _hip(), camber)
     return np.degrees(np.column_stack([k.planar["q_s"], k.planar["q_e"], k.planar["q_w"]]))
 
 
 def start_posture(d: PushDesign, load: HandLoad | None = None, tol_deg: float = 1e-3,
                   max_rounds: int = 10) -> tuple[Angles3D, np.ndarray, int]:
-    """The contact posture whose planar angles at push start are ``d.start_planar_deg``.
+    """The arm posture whose planar angles at push start are ``d.start_planar_deg``.
 
     At the push-start torso (Table B.2) and wheel angles the seven arm angles θ (deg) minimise
     ``(lateral miss / 1 cm)² + (0.05 |θ - θ_B2|)²`` subject to the planar shoulder, elbow and wrist
     angles in the wheel plane being ``target₀`` and the hand being on the rim (SLSQP) — the
     posture nearest Table B.2 with the wanted planar angles and the hand at
-    ``d.start_contact_lateral_m`` from the shoulder as far as the two allow. The run starts 58 ms
-    earlier at hand contact, from θ projected onto the closure there, and the arm moves until the
+    ``d.start_contact_lateral_m`` from the shoulder as far as the two allow. The run starts
+    earlier, at hand contact, from θ projected onto the closure there, and the arm moves until the
     push starts; a fixed-point iteration on ``target₀`` (shifted by the miss at push start)
     removes that difference. Returns (posture, planar angles reached at push start, rounds);
     raises if the rounds do not bring the miss below ``tol_deg``.
@@ -436,9 +441,7 @@ def start_posture(d: PushDesign, load: HandLoad | None = None, tol_deg: float = 
     camber = d.camber_deg * DEG
     t_start = -load.s_contact * d.duration_s
     b2 = np.degrees(Angles3D.table_b2().vector())
-    session = reference_session(d.camber_deg)
-    hip = np.array([session.hip_x_m, session.hip_y_m, 0.0])
-    bsip = table_b1_bsip()
+    session, hip, bsip = reference_session(d.camber_deg), _hip(), table_b1_bsip()
 
     def kinematics(x):
         v = np.radians(np.concatenate([b2[:1], x]))
