@@ -1,27 +1,15 @@
-"""Shared fixtures of the bsip tests: the reference subject's files, the open chain, quick
-settings and one projection of the 3D run (built once per session: everything is pure)."""
+"""Shared fixtures of the bsip tests: the open chain, quick settings and one projection of the 3D
+run (built once per session: everything is pure); ``bsip`` and ``session`` are in tests/conftest.py."""
 
 from __future__ import annotations
 
 import dataclasses
 
 import pytest
-from bsip_synthetic import SUBJECT
 
 from handrim.bsip.chain import ArmChain
 from handrim.bsip.projection import simulate_and_project
 from handrim.bsip.settings import BsipSettings, SensitivitySettings, SimulationSettings, UncertaintySettings
-from handrim.models import read_bsip_3d, read_session
-
-
-@pytest.fixture(scope="session")
-def bsip():
-    return read_bsip_3d(SUBJECT / "bsip_3d.csv")
-
-
-@pytest.fixture(scope="session")
-def session():
-    return read_session(SUBJECT / "session.yaml")
 
 
 @pytest.fixture(scope="session")

@@ -31,8 +31,8 @@ def _rz(a):
     return out
 
 
-def _arm_3d_as_2d(bsip3d):
-    return {"upper_arm": bsip3d.upper_arm.planar(), "forearm": bsip3d.forearm.planar()}
+def _arm_3d_as_2d(bsip):
+    return {"upper_arm": bsip.upper_arm.planar(), "forearm": bsip.forearm.planar()}
 
 
 def test_planar_push_is_planar(planar_push):
@@ -44,11 +44,11 @@ def test_planar_push_is_planar(planar_push):
     assert p.model.lateral_offset_m == pytest.approx(0.0, abs=1e-12)
 
 
-def test_planar_2d_and_3d_inverse_dynamics_agree_to_numerical_precision(planar_push, bsip3d, session):
+def test_planar_2d_and_3d_inverse_dynamics_agree_to_numerical_precision(planar_push, bsip, session):
     p = planar_push
     camber = 0.0
     hip = np.array([session.hip_x_m, session.hip_y_m, 0.0])
-    fk = forward_kinematics(p.q8[:, 0], p.q8[:, 1:4], p.q8[:, 4], p.q8[:, 5:8], bsip3d, hip, camber)
+    fk = forward_kinematics(p.q8[:, 0], p.q8[:, 1:4], p.q8[:, 4], p.q8[:, 5:8], bsip, hip, camber)
     q = np.column_stack([fk.planar[k] for k in ("q_t", "q_s", "q_e", "q_w")])
     # projection of a planar chain returns its own coordinates, so the exact 3D rates apply
     assert q == pytest.approx(p.q8[:, [0, 3, 4, 7]], abs=1e-12)
@@ -63,7 +63,7 @@ def test_planar_2d_and_3d_inverse_dynamics_agree_to_numerical_precision(planar_p
     force_2d, free_z, rim = hand_load_2d(F_w, M_w, fk.contact_in_plane, camber)
     assert free_z == pytest.approx(p.moment_on_hand[:, 2], abs=1e-10)
 
-    sets = parameter_sets(bsip3d, session, _arm_3d_as_2d(bsip3d))
+    sets = parameter_sets(bsip, session, _arm_3d_as_2d(bsip))
     model = OpenChain2D(sets["bsip_3d"].params, with_hand=True)
     tau_2d = inverse_dynamics_2d(model, q, qd, qdd, force_2d, free_z)
 
@@ -85,7 +85,7 @@ def test_planar_2d_and_3d_inverse_dynamics_agree_to_numerical_precision(planar_p
     assert ref["torso"] == pytest.approx(p.torso_generalised_force, abs=1e-9)
 
 
-def test_planar_push_through_the_whole_stage(planar_push, bsip3d, session, tmp_path):
+def test_planar_push_through_the_whole_stage(planar_push, bsip, session, tmp_path):
     """Exported (rounded, 100/240 Hz) planar files through read -> filter -> differentiate ->
     2D ID: the agreement is then limited by sampling and filtering only, applied alike."""
     folder = tmp_path / "push"
@@ -93,7 +93,7 @@ def test_planar_push_through_the_whole_stage(planar_push, bsip3d, session, tmp_p
         write_text(folder / name, text)
     rec = read_push(folder)
     assert rec.camber_rad == 0.0
-    result = analyse(rec, bsip3d, session, _arm_3d_as_2d(bsip3d), InvdynSettings())
+    result = analyse(rec, bsip, session, _arm_3d_as_2d(bsip), InvdynSettings())
     m = result.metrics[result.metrics.parameter_set == "bsip_3d"].set_index("joint")
     assert result.window.duration_s == pytest.approx(planar_push.design.duration_s, abs=2e-4)
     for joint in JOINTS:

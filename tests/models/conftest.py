@@ -2,25 +2,10 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
-from handrim.models import ClosedChain2D, Equivalent3D, read_bsip_3d, read_session
-
-ROOT = Path(__file__).resolve().parents[2]
-SUBJECT = ROOT / "raw_data" / "wcB003"
-
-
-@pytest.fixture(scope="session")
-def bsip():
-    return read_bsip_3d(SUBJECT / "bsip_3d.csv")
-
-
-@pytest.fixture(scope="session")
-def session():
-    return read_session(SUBJECT / "session.yaml")
+from handrim.models import ClosedChain2D, Equivalent3D
 
 
 @pytest.fixture(scope="session")
