@@ -3,31 +3,22 @@
 from __future__ import annotations
 
 import json
-import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+from scratch_workflow import run_snakemake, scratch_copy
 
-ROOT = Path(__file__).resolve().parents[2]
 TARGET = "results/wcB003/torque/params.json"
 
 
 def _snakemake(tmp: Path, *extra: str) -> subprocess.CompletedProcess:
-    cmd = [sys.executable, "-m", "snakemake", "--snakefile", str(tmp / "Snakefile"), "--directory", str(tmp),
-           "--cores", "2", "--workflow-profile", "none", *extra, TARGET]
-    return subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    return run_snakemake(tmp, "--cores", "2", "--workflow-profile", "none", *extra, TARGET)
 
 
 @pytest.mark.workflow
 def test_snakemake_runs_stage_then_does_nothing(tmp_path):
-    tmp = tmp_path / "wf"
-    tmp.mkdir()
-    shutil.copy(ROOT / "Snakefile", tmp / "Snakefile")
-    ignore = shutil.ignore_patterns("__pycache__", "*.egg-info", ".snakemake", "results")
-    for folder in ("workflow", "src", "raw_data"):
-        shutil.copytree(ROOT / folder, tmp / folder, ignore=ignore)
+    tmp = scratch_copy(tmp_path / "wf")
 
     first = _snakemake(tmp)
     assert first.returncode == 0, first.stderr[-4000:]

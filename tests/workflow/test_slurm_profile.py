@@ -4,32 +4,11 @@ report are tested in ``test_workflow_end_to_end.py``."""
 
 from __future__ import annotations
 
-import os
 import re
-import shutil
-import subprocess
-import sys
-from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
-
-
-def _scratch_copy(dest: Path) -> Path:
-    for name in ("Snakefile", "workflow", "src", "raw_data"):
-        src = ROOT / name
-        if src.is_dir():
-            shutil.copytree(src, dest / name, ignore=shutil.ignore_patterns("__pycache__", "*.pyc", ".snakemake"))
-        else:
-            shutil.copy(src, dest / name)
-    return dest
-
-
-def _snakemake(cwd: Path, *args: str, env: dict | None = None, timeout: int = 600) -> subprocess.CompletedProcess:
-    cmd = [sys.executable, "-m", "snakemake", "--snakefile", str(cwd / "Snakefile"), "--directory", str(cwd), *args]
-    return subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=timeout,
-                          env={**os.environ, **(env or {})})
+from scratch_workflow import run_snakemake, scratch_copy
 
 
 def _job_counts(text: str) -> dict[str, int]:
@@ -40,10 +19,10 @@ def _job_counts(text: str) -> dict[str, int]:
 @pytest.mark.workflow
 def test_slurm_profile_dry_run_builds_the_job_graph(tmp_path):
     pytest.importorskip("snakemake_executor_plugin_slurm", reason="the [slurm] extra is not installed")
-    wd = _scratch_copy(tmp_path)
+    wd = scratch_copy(tmp_path)
     with open(wd / "Snakefile", "a", encoding="utf-8") as handle:  # the scratch copy reports its local rules
         handle.write('\nimport sys\nprint("LOCALRULES:", *sorted(workflow._localrules), file=sys.stderr)\n')
-    run = _snakemake(wd, "-n", "--workflow-profile", str(wd / "workflow" / "profiles" / "slurm"),
+    run = run_snakemake(wd, "-n", "--workflow-profile", str(wd / "workflow" / "profiles" / "slurm"),
                      env={"HANDRIM_SLURM_ACCOUNT": "test_account", "HANDRIM_SLURM_PARTITION": "test_partition"},
                      timeout=300)
     out = run.stdout + run.stderr

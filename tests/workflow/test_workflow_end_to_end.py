@@ -9,17 +9,14 @@ byte-identical numeric results (CSV, and JSON without its wall-time ``timing`` b
 from __future__ import annotations
 
 import json
-import os
 import re
-import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 import pandas as pd
 import pytest
+from scratch_workflow import run_snakemake, scratch_copy
 
-ROOT = Path(__file__).resolve().parents[2]
 QUICK = Path(__file__).with_name("quick_config.yaml")
 SUBJECT = "wcB003"
 #: every stage's report category (the ``category`` of its rules' report() outputs)
@@ -29,22 +26,9 @@ CATEGORIES = ("Torque generators", "Body-segment parameters", "Inverse dynamics"
 pytestmark = pytest.mark.workflow
 
 
-def scratch_copy(dest: Path) -> Path:
-    dest.mkdir(parents=True, exist_ok=True)
-    for name in ("Snakefile", "workflow", "src", "raw_data"):
-        src = ROOT / name
-        if src.is_dir():
-            shutil.copytree(src, dest / name, ignore=shutil.ignore_patterns("__pycache__", "*.pyc", ".snakemake"))
-        else:
-            shutil.copy(src, dest / name)
-    return dest
-
-
 def snakemake(cwd: Path, *args: str, timeout: int = 900) -> subprocess.CompletedProcess:
-    cmd = [sys.executable, "-m", "snakemake", "--snakefile", str(cwd / "Snakefile"), "--directory", str(cwd),
-           "--workflow-profile", "none", "--configfile", str(QUICK), *args]
-    env = {**os.environ, "OMP_NUM_THREADS": "1"}
-    return subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=timeout, env=env)
+    return run_snakemake(cwd, "--workflow-profile", "none", "--configfile", str(QUICK), *args,
+                         env={"OMP_NUM_THREADS": "1"}, timeout=timeout)
 
 
 def run_pipeline(cwd: Path) -> subprocess.CompletedProcess:
