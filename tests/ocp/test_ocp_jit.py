@@ -10,9 +10,9 @@ import multiprocessing as mp
 import casadi as ca
 import numpy as np
 import pytest
-from test_ocp_known_optimum import INERTIA, wheel_ocp
+from test_ocp_known_optimum import INERTIA, TOLERANCES, wheel_ocp
 
-from handrim.ocp import Collocation, Mesh, jit
+from handrim.ocp import Collocation, Mesh, Verifier, jit
 from handrim.ocp.structured import interval_functions
 
 needs_cc = pytest.mark.skipif(jit.find_compiler() is None, reason="no C compiler (gcc/cc) available")
@@ -54,6 +54,25 @@ def test_compiled_solve_is_bit_identical_and_cached(tmp_path, free_time):
     assert tr2.jit_compiled and jit.STATS.compiled == 0 and jit.STATS.cache_hits == 8
     assert np.array_equal(again.w, ref.w)
     assert sorted(p.name for p in tmp_path.glob("*.so")) == libs
+
+
+@needs_cc
+@pytest.mark.parametrize("method", ["adams", "bdf"])
+def test_compiled_verification_dae_measures_what_the_interpreted_one_does(tmp_path, method):
+    """The verification's DAE compiled with its derivatives (BDF's Newton iteration needs the
+    Jacobian) gives the interpreted re-integration's numbers; the library is cached."""
+    ocp = wheel_ocp()
+    sol = Collocation(ocp, Mesh.uniform(8, 3)).solve([INERTIA])
+    ref = Verifier(ocp, 3, rtol=1e-12, atol=1e-12, method=method).verify(sol, TOLERANCES)
+    v = Verifier(ocp, 3, rtol=1e-12, atol=1e-12, method=method, jit=True, jit_cache_dir=tmp_path)
+    assert v.compiled and jit.STATS.compiled == 1
+    rep = v.verify(sol, TOLERANCES)
+    assert rep.verified == ref.verified
+    for name, value in ref.quantities.items():
+        assert rep.quantities[name] == pytest.approx(value, rel=1e-9, abs=1e-15), name
+    jit._loaded.clear()
+    again = Verifier(wheel_ocp(), 3, rtol=1e-12, atol=1e-12, method=method, jit=True, jit_cache_dir=tmp_path)
+    assert again.compiled and jit.STATS.compiled == 1 and jit.STATS.cache_hits == 1
 
 
 @needs_cc

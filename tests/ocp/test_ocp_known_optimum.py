@@ -134,6 +134,44 @@ def test_an_unknown_check_name_is_an_error():
         Verifier(ocp, 3, rtol=1e-10, atol=1e-10).verify(sol, {"horizon_angle_deviaton_rad": 1e-4})
 
 
+class _FailingIntegrator:
+    """Stands in for the Adams integrator: every call fails as CVODES does on a stiff stretch."""
+
+    def name(self):
+        return "failing"
+
+    def map(self, n):
+        return self
+
+    def __call__(self, **kwargs):
+        raise RuntimeError("CVODES: the corrector convergence failed repeatedly")
+
+
+def test_adams_and_bdf_agree_and_a_failed_adams_call_is_repeated_with_bdf():
+    """The two CVODES methods measure the same deviations (to 1e-5 relative: each integrates
+    at 1e-12, far below the checks; measured difference 1.2e-6 on the horizon angle);
+    an Adams call that fails is repeated with BDF and counted, and the verdict is BDF's."""
+    ocp = wheel_ocp()
+    mesh = Mesh.uniform(8, 3)
+    sol = Collocation(ocp, mesh).solve([INERTIA])
+    adams = Verifier(ocp, 3, rtol=1e-12, atol=1e-12, method="adams")
+    bdf = Verifier(ocp, 3, rtol=1e-12, atol=1e-12, method="bdf")
+    ra, rb = adams.verify(sol, TOLERANCES), bdf.verify(sol, TOLERANCES)
+    assert ra.extra["integrator"] == {"method": "adams", "fallbacks": 0}
+    assert rb.extra["integrator"] == {"method": "bdf", "fallbacks": 0}
+    for name, value in rb.quantities.items():
+        assert ra.quantities[name] == pytest.approx(value, rel=1e-5, abs=1e-9), name
+    assert [c.passed for c in ra.checks] == [c.passed for c in rb.checks]
+    adams.integrator = _FailingIntegrator()
+    rf = adams.verify(sol, TOLERANCES)
+    # one mapped per-interval call and one call per interval of the horizon, each repeated
+    assert rf.extra["integrator"] == {"method": "adams", "fallbacks": 1 + mesh.n_intervals}
+    for name, value in rb.quantities.items():
+        assert rf.quantities[name] == pytest.approx(value, rel=1e-12, abs=1e-15), name
+    with pytest.raises(ValueError, match="use 'adams' or 'bdf'"):
+        Verifier(ocp, 3, rtol=1e-12, atol=1e-12, method="rk4")
+
+
 def test_accept_hook_tightens_until_the_whole_solution_passes():
     """A whole-solution check stricter than the local tolerance makes refinement go on."""
     ocp = wheel_ocp()

@@ -562,8 +562,8 @@ properties:
           jit:
             description: >-
               Compile the per-interval NLP functions (constraints, Jacobian, cost gradient, Hessian of
-              the Lagrangian) to machine code with the system's C compiler instead of interpreting them
-              (handrim.ocp.jit; speed-up measured in docs/method.md §8.2.1). auto = when a C compiler (gcc, cc or
+              the Lagrangian) and the verification's re-integrated DAE with its derivatives to machine
+              code with the system's C compiler instead of interpreting them (handrim.ocp.jit; speed-up measured in docs/method.md §8.2.1). auto = when a C compiler (gcc, cc or
               $CC) is found; true = always try; false = never. Without a compiler, or if compiling fails,
               the solve falls back to the interpreted functions (logged, not an error). Results are
               bit-identical either way (the generated code does the same floating-point operations in
@@ -631,6 +631,14 @@ properties:
             type: number
             exclusiveMinimum: 0
             default: 1.0e-4
+          method:
+            description: >-
+              CVODES method of the re-integrations: adams (Adams–Moulton, functional iteration, no
+              Jacobian; a call where it fails is repeated with BDF and counted in
+              verification.integrator.fallbacks) or bdf (BDF with Newton iteration throughout). Same
+              tolerances, same checks; adams is about 2.5× cheaper here (docs/method.md §8.5).
+            enum: [adams, bdf]
+            default: adams
           rtol:
             description: CVODES relative tolerance of the re-integrations (far below every check above).
             type: number
@@ -1153,8 +1161,16 @@ properties:
           predictive.solver, whose jit setting the sweep therefore shares). Keys as in predictive.solver;
           why these values: docs/method.md §8.2.1.
         type: object
-        default: {mu_strategy: monotone, warm_mu_strategy: monotone, warm_mu_init: 1.0e-3, warm_bound_push: 1.0e-3, barrier_tol_factor: 100}
+        default: {mu_strategy: monotone, warm_mu_strategy: monotone, warm_mu_init: 1.0e-3, warm_bound_push: 1.0e-3, barrier_tol_factor: 100, warm_ipopt: {max_iter: 150}}
         additionalProperties: true
+      warm_substeps:
+        description: >-
+          When a point's warm start does not converge, continue from the same source seat to the point in
+          this many equal steps of the seat offset (each warm from the previous) before a cold restart; 1 =
+          no such continuation. Measured: docs/method.md §9.2.
+        type: integer
+        minimum: 1
+        default: 2
       cold_restart:
         description: Solve a point cold (initial guess of the predictive stage) when its warm start fails to converge or no solved seat is available to start from.
         type: boolean

@@ -187,7 +187,11 @@ def library_key(code: str, compiler: Compiler) -> str:
 
 
 def compile_function(
-    fn: ca.Function, mode: str = "auto", cache_dir: str | Path | None = None, source_key: str | None = None
+    fn: ca.Function,
+    mode: str = "auto",
+    cache_dir: str | Path | None = None,
+    source_key: str | None = None,
+    derivatives: bool = False,
 ) -> ca.Function:
     """``fn`` compiled (from the cache if possible), or ``fn`` itself when ``mode`` is ``false``
     or compilation is not possible (logged; see the module docstring).
@@ -195,7 +199,9 @@ def compile_function(
     ``source_key``: a digest that determines ``fn`` completely (e.g. the NLP cache's problem key
     and the function's name); the library is then looked up by it, without generating the C code
     first (which costs about as much as loading the library), and the code is generated only to
-    build a missing library."""
+    build a missing library. ``derivatives``: also compile ``fn``'s Jacobian and first forward
+    derivative into the library (``ca.external`` finds them by name), for a caller that
+    differentiates the function (an integrator's DAE)."""
     mode = parse_mode(mode)
     if mode == "false":
         return fn
@@ -210,11 +216,15 @@ def compile_function(
     def generated() -> str:
         gen = ca.CodeGenerator(f"{name}.c", {"with_header": False})
         gen.add(fn)
+        if derivatives:
+            gen.add(fn.jacobian())
+            gen.add(fn.forward(1))
         return gen.dump()
 
     if source_key is None:
         code = generated()
-    key = library_key(code if source_key is None else f"source {source_key}", compiler)
+    tag = " with derivatives" if derivatives else ""
+    key = library_key((code if source_key is None else f"source {source_key}") + tag, compiler)
     folder = Path(cache_dir).expanduser() if cache_dir else default_cache_dir()
     lib = folder / f"{name}_{key}.so"
     if str(lib) in _loaded:

@@ -1,11 +1,19 @@
 """Independent verification of a collocation solution by re-integration (CasADi CVODES).
 
 IPOPT can report success on a discretisation whose dynamics are poor, so every solution is
-re-integrated with a variable-step BDF integrator (SUNDIALS CVODES, tolerances far below the
+re-integrated with a variable-step, variable-order integrator (SUNDIALS CVODES, tolerances far below the
 collocation error) using the *explicit* dynamics of :meth:`OCP.set_verification` — for a closed
 chain, the index-1 system solved for accelerations and multipliers at each instant — which the
 transcription never sees. The control inside each interval is the polynomial the transcription
 implies (degree ``d − 1`` through the collocation values).
+
+Integrator method (``method``): ``"adams"`` (default) is CVODES's variable-order Adams–Moulton
+method with functional iteration — no Jacobian, about 2.5× cheaper than BDF on the push problem
+at the same tolerances, because the re-integrated dynamics are not stiff at these step sizes. Where
+functional iteration fails (a stiff stretch), that call is repeated with BDF and Newton iteration
+and the report says so (``integrator.fallbacks``); ``"bdf"`` uses BDF throughout. With ``jit``
+(the solver's setting), the DAE and its derivatives are compiled C (:mod:`handrim.ocp.jit`,
+cached on disk), which halves the time again; values are those of the interpreted DAE.
 
 Two re-integrations are made:
 
@@ -29,6 +37,7 @@ every check passed; the reasons name the failing checks.
 
 from __future__ import annotations
 
+import hashlib
 import math
 import time
 from collections.abc import Mapping
@@ -37,6 +46,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from handrim.ocp import jit as _jit
 from handrim.ocp.collocation import OCPSolution
 from handrim.ocp.problem import OCP
 
@@ -119,7 +129,17 @@ class VerificationReport:
 class Verifier:
     """Re-integrates solutions of one OCP at one collocation degree (integrator built once)."""
 
-    def __init__(self, ocp: OCP, degree: int, rtol: float, atol: float, max_num_steps: int = 100000):
+    def __init__(
+        self,
+        ocp: OCP,
+        degree: int,
+        rtol: float,
+        atol: float,
+        max_num_steps: int = 100000,
+        method: str = "adams",
+        jit: str | bool | None = "false",
+        jit_cache_dir=None,
+    ):
         if ocp.verification is None:
             raise ValueError("the OCP has no explicit dynamics for verification (set_verification)")
         self.ocp = ocp
@@ -149,9 +169,42 @@ class Verifier:
                 "quadrature needs every algebraic variable"
             )
         L = fun["lagrange"](x, u, z, p)
-        dae = {"x": xs, "t": s, "p": ca.vertcat(p, h, ca.vec(Uc)), "ode": h * xdot / ocp.x_scale, "quad": h * L}
+        pp = ca.vertcat(p, h, ca.vec(Uc))
+        dae = {"x": xs, "t": s, "p": pp, "ode": h * xdot / ocp.x_scale, "quad": h * L}
+        self.compiled = False
+        if _jit.effective_mode(jit) != "false":
+            # the DAE (and the derivatives CVODES takes of it) as compiled C: same values, about
+            # 2x less time per re-integration than the SX virtual machine (docs/method.md §8.5)
+            none = ca.SX(0, 1)
+            fn = ca.Function(
+                "verify_dae",
+                [s, xs, none, pp, none],
+                [dae["ode"], none, dae["quad"], none],
+                ["t", "x", "z", "p", "u"],
+                ["ode", "alg", "quad", "zero"],
+            )
+            key = hashlib.sha256(
+                b"".join([fun["explicit"].serialize().encode(), fun["lagrange"].serialize().encode()])
+                + np.asarray(ocp.x_scale, float).tobytes()
+                + tau.tobytes()
+                + ca.__version__.encode()
+            ).hexdigest()
+            compiled = _jit.compile_function(fn, jit, jit_cache_dir, source_key=f"verify:{key}", derivatives=True)
+            if compiled is not fn:
+                dae, self.compiled = compiled, True
         opts = {"abstol": atol, "reltol": rtol, "max_num_steps": max_num_steps}
-        self.integrator = ca.integrator("reintegrate", "cvodes", dae, 0.0, list(tau), opts)
+        if method not in ("adams", "bdf"):
+            raise ValueError(f"verification method {method!r}: use 'adams' or 'bdf'")
+        self.method = method
+        bdf = ca.integrator("reintegrate_bdf", "cvodes", dae, 0.0, list(tau), opts)
+        if method == "adams":
+            adams = {**opts, "linear_multistep_method": "adams", "nonlinear_solver_iteration": "functional"}
+            self.integrator = ca.integrator("reintegrate", "cvodes", dae, 0.0, list(tau), adams)
+            self.fallback = bdf
+        else:
+            self.integrator, self.fallback = bdf, None
+        self.fallbacks = 0  # calls of the last verify() repeated with BDF
+        self._maps: dict[tuple[str, int], ca.Function] = {}
         self._fun = fun
         self.groups = ocp.verification.groups
 
@@ -169,9 +222,8 @@ class Verifier:
         ocp, d, N = self.ocp, self.degree, sol.mesh.n_intervals
         P = np.column_stack([self._params(sol, k) for k in range(N)])
         X0 = np.column_stack([sol.X[:, k * d] / ocp.x_scale for k in range(N)])
-        F = self.integrator.map(N)
         try:
-            res = F(x0=X0, p=P)
+            res = self._call(X0, P, N)
         except RuntimeError:
             inf = {g: np.full(N, np.inf) for g in self.groups}
             return inf, np.full((ocp.nx, N * d), np.nan), np.full(N, np.nan)
@@ -182,6 +234,26 @@ class Verifier:
         quad = QF[:, d - 1 :: d].sum(axis=0) if QF.size else np.zeros(N)
         return per_group, XF, quad
 
+    def _call(self, x0, p, n_map: int | None = None):
+        """One integrator call (mapped over ``n_map`` intervals if given); a failure of the Adams
+        method is repeated once with BDF."""
+
+        def run(f: ca.Function):
+            if n_map is None:
+                return f(x0=x0, p=p)
+            key = (f.name(), n_map)
+            if key not in self._maps:
+                self._maps[key] = f.map(n_map)
+            return self._maps[key](x0=x0, p=p)
+
+        try:
+            return run(self.integrator)
+        except RuntimeError:
+            if self.fallback is None:
+                raise
+            self.fallbacks += 1
+            return run(self.fallback)
+
     # -- whole horizon -----------------------------------------------------------------------
     def _horizon(self, sol: OCPSolution):
         ocp, d, N = self.ocp, self.degree, sol.mesh.n_intervals
@@ -190,7 +262,7 @@ class Verifier:
         quad = 0.0
         for k in range(N):
             try:
-                res = self.integrator(x0=x, p=self._params(sol, k))
+                res = self._call(x, self._params(sol, k))
             except RuntimeError:
                 return XF, np.nan, f"whole-horizon re-integration failed in interval {k}"
             xk = np.array(res["xf"]) * ocp.x_scale[:, None]
@@ -214,6 +286,7 @@ class Verifier:
         t0 = time.perf_counter()
         ocp = self.ocp
         names = ocp.state_names
+        self.fallbacks = 0
         per_group, XF_int, quad_int = self._per_interval(sol)
         XF_hor, quad_hor, failure = self._horizon(sol)
         dev_int = np.abs(XF_int - sol.X[:, 1:])
@@ -252,6 +325,7 @@ class Verifier:
             value = quantities[name]
             checks.append(Check(name, value, float(tol), bool(math.isfinite(value) and value <= float(tol))))
         extra = {"reintegration_failure": failure} if failure else {}
+        extra["integrator"] = {"method": self.method, "fallbacks": self.fallbacks}
         if not finite_int:
             extra["interval_reintegration_failure"] = "a per-interval re-integration failed"
         verified = all(c.passed for c in checks)

@@ -183,7 +183,15 @@ def refine_solution(
 
 def make_verifier(pb: PushProblem, settings: ScenarioSettings, degree: int | None = None) -> Verifier:
     v = settings.verification
-    return Verifier(pb.ocp, settings.degree if degree is None else degree, rtol=float(v["rtol"]), atol=float(v["atol"]))
+    return Verifier(
+        pb.ocp,
+        settings.degree if degree is None else degree,
+        rtol=float(v["rtol"]),
+        atol=float(v["atol"]),
+        method=str(v["method"]),
+        jit=settings.solver["jit"],
+        jit_cache_dir=settings.solver["jit_cache_dir"],
+    )
 
 
 def interval_error_estimate(verifier: Verifier, settings: ScenarioSettings):

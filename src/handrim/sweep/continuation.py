@@ -10,7 +10,9 @@ One point (:meth:`SeatSweep.solve_point`):
 1. **Reach.** If the arm cannot reach the rim at the start of the arc, or at its end for any torso
    angle within bounds, the point is ``infeasible`` with the reason — a data point, no solve.
 2. **Warm start** from the nearest solved seat (primal and dual values, IPOPT's
-   ``warm_start_init_point``; ``start = warm:<seat>``).
+   ``warm_start_init_point``; ``start = warm:<seat>``). When it does not converge, the same
+   source is continued to the seat in ``warm_substeps`` equal steps of the seat offset, each
+   warm from the previous (``start = warm:<seat>/<steps>``).
 3. **Cold restart** (``cold_restart``) when the warm start fails (IPOPT does not converge) or
    there is no solved seat to start from: a cold solve from the predictive stage's initial guess
    (``start = cold:0``). A warm start that converges but does not verify is a mesh question, not
@@ -344,6 +346,25 @@ class SeatSweep:
         in the continuation; a refined one when the sensitivity step starts from a refined point)."""
         return self._finish(start, self.transcription(source.mesh).solve(p, warm=source), {"kind": "warm"})
 
+    def warm_in_steps(self, p: np.ndarray, source: OCPSolution, start: str, n: int) -> Attempt:
+        """Continuation to ``p`` in ``n`` equal parameter steps from the source's own parameters,
+        each step warm from the previous one (a warm start that fails over the whole step often
+        converges over half of it: the active set changes between the two seats)."""
+        tr = self.transcription(source.mesh)
+        cur, spent = source, 0.0
+        for k in range(1, n):
+            step = tr.solve(source.p + (p - source.p) * (k / n), warm=cur)
+            spent += step.solve_time
+            if not step.success:
+                status, reason = classify_unsolved(step)
+                return Attempt(
+                    start, None, status, f"step {k} of {n}: {reason}", timing={"kind": "warm", "solve_s": spent}
+                )
+            cur = step
+        att = self._finish(start, tr.solve(p, warm=cur), {"kind": "warm"})
+        att.timing["solve_s"] += spent
+        return att
+
     def cold_guess(self, p: np.ndarray, k: int):
         """Start ``k`` of the multistart set (see the module docstring)."""
         s = self.pb.settings
@@ -431,6 +452,11 @@ class SeatSweep:
             name, src = sources[0]
             attempts.append(self.warm(p, src, f"warm:{name}"))
         warm_converged = any(a.solution is not None and a.solution.success for a in attempts)
+        n_steps = self.settings.warm_substeps
+        if attempts and not warm_converged and n_steps > 1:  # halve the step before going cold
+            name, src = sources[0]
+            attempts.append(self.warm_in_steps(p, src, f"warm:{name}/{n_steps}", n_steps))
+            warm_converged = attempts[-1].solution is not None and attempts[-1].solution.success
         ks: list[int] = []
         if multistart:
             # at the base seat start 0 would repeat the base solve's own guess: use 1, 2, …

@@ -61,6 +61,7 @@ class SweepSettings:
     x_cm: tuple[float, ...]
     y_cm: tuple[float, ...]
     solver: dict[str, Any]
+    warm_substeps: int
     cold_restart: bool
     cold_max_iter: int
     refine_unverified: bool
@@ -91,6 +92,7 @@ class SweepSettings:
             x_cm=tuple(axis_values(s["x_cm"], "x_cm")),
             y_cm=tuple(axis_values(s["y_cm"], "y_cm")),
             solver=dict(s["solver"] or {}),
+            warm_substeps=int(s["warm_substeps"]),
             cold_restart=bool(s["cold_restart"]),
             cold_max_iter=int(s["cold_max_iter"]),
             refine_unverified=bool(s["refine_unverified"]),
