@@ -286,9 +286,8 @@ def solve_scenario(
                 result.verification.reasons
             )
         return result
-    t2 = time.perf_counter()
     rep = acceptance.report_for(sol)
-    timing["verification_s"] = time.perf_counter() - t2
+    timing["verification_s"] = rep.time_s  # the re-integration that produced the report (often the hook's)
     result.verification = rep
     if settings.free_final_time and settings.time_weight_check_factor > 0 and p[P["time_weight"]] > 0:
         t3 = time.perf_counter()

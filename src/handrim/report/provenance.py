@@ -11,6 +11,7 @@ folder is treated as synthesised data; a real lab's folder simply has no marker.
 from __future__ import annotations
 
 import hashlib
+import importlib.metadata
 import json
 import platform
 import subprocess
@@ -96,12 +97,13 @@ class Provenance:
 
 
 def _software_versions() -> dict[str, str]:
+    # the installed distributions' metadata, not an import: importing lmfit or casadi only to read
+    # a version string cost a report job up to 3.5 s
     versions = {"python": platform.python_version()}
     for name in ("numpy", "scipy", "pandas", "matplotlib", "lmfit", "casadi"):
         try:
-            module = __import__(name)
-            versions[name] = str(getattr(module, "__version__", "?"))
-        except ImportError:  # optional at this stage
+            versions[name] = importlib.metadata.version(name)
+        except importlib.metadata.PackageNotFoundError:  # optional at this stage
             continue
     return versions
 
