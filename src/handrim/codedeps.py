@@ -44,6 +44,14 @@ def _module_name(path: Path, package_dir: Path) -> str:
 
 def direct_imports(path: Path, package_dir: Path = PACKAGE_DIR) -> set[str]:
     """The handrim modules a source file imports (anywhere in the file)."""
+    st = Path(path).stat()
+    return set(_direct_imports(Path(path), package_dir, st.st_mtime_ns, st.st_size))
+
+
+@cache
+def _direct_imports(path: Path, package_dir: Path, _mtime_ns: int, _size: int) -> frozenset[str]:
+    # one parse per file and version: the workflow asks for ~20 closures that share most modules
+    # (parsing each file once per closure cost every Snakemake start 4.5 s)
     name = _module_name(path, package_dir)
     is_package = path.name == "__init__.py"
     out: set[str] = set()
@@ -70,7 +78,7 @@ def direct_imports(path: Path, package_dir: Path = PACKAGE_DIR) -> set[str]:
                 if module_file(parent, package_dir) is not None:
                     found.add(parent)
     found.discard(name)
-    return found
+    return frozenset(found)
 
 
 def script_imports(path: Path, package_dir: Path = PACKAGE_DIR) -> set[str]:
