@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import math
 import shutil
+from dataclasses import replace
 
 import numpy as np
 import pandas as pd
@@ -19,6 +20,7 @@ from handrim.sweep.continuation import (
     METRIC_COLUMNS,
     POINT_COLUMNS,
     STATUSES,
+    Attempt,
     SeatSweep,
     base_scenario_settings,
     metrics_record,
@@ -73,6 +75,40 @@ def test_continuation_gives_the_same_optimum_as_a_cold_solve(small_sweep, small_
     metrics = metrics_record(sweep.pb, cold.solution)
     assert metrics["push_time_s"] == pytest.approx(corner.push_time_s, abs=1e-5)
     assert metrics["peak_shoulder_torque_nm"] == pytest.approx(corner.peak_shoulder_torque_nm, abs=0.05)
+
+
+def test_a_failed_warm_start_is_continued_in_two_steps_before_a_cold_restart(
+    small_sweep, small_config, input_files, grid, monkeypatch
+):
+    """A warm start that does not converge over the whole step (forced here) is carried to the seat
+    in ``warm_substeps`` steps from the same source, each warm from the previous; the optimum is
+    the continuation's, and no cold restart is needed. With ``warm_substeps: 1`` the cold restart
+    follows instead."""
+    spec, sols, _meta = load_solutions(small_sweep / BASE_NPZ)
+    doc = json.loads((small_sweep / BASE_JSON).read_text())
+    i0, j0 = doc["base_index"]
+    sweep = _sweep(small_config, input_files, spec.mesh(), doc["time_weight"])
+    assert sweep.settings.warm_substeps == 2  # the schema default
+    corner = grid[(grid.x_cm == 2) & (grid.y_cm == -4)].iloc[0]
+    source = [("x+0,y+0", sols[f"{i0},{j0}"])]
+    full_step = []
+
+    def failing_warm(p, src, start):
+        full_step.append(start)
+        return Attempt(start, None, "iteration_limit", "IPOPT: Maximum_Iterations_Exceeded (forced by the test)")
+
+    monkeypatch.setattr(sweep, "warm", failing_warm)
+    res = sweep.solve_point(int(corner.row), int(corner.col), source)
+    assert full_step == ["warm:x+0,y+0"]
+    assert res.status == "solved" and res.record["verified"], res.record["reason"]
+    assert res.record["start"].startswith("warm:x+0,y+0/2") and not res.record["cold_restart"]
+    assert [a["start"] for a in res.timing["attempts"]] == ["warm:x+0,y+0", "warm:x+0,y+0/2"]
+    assert res.record["objective"] == pytest.approx(corner.objective, rel=1e-6)
+
+    monkeypatch.setattr(sweep, "settings", replace(sweep.settings, warm_substeps=1))
+    res1 = sweep.solve_point(int(corner.row), int(corner.col), source)
+    assert res1.record["cold_restart"] and res1.record["start"].startswith("cold:0"), res1.record
+    assert res1.record["objective"] == pytest.approx(corner.objective, rel=1e-6)
 
 
 def test_an_unreachable_seat_is_an_infeasible_data_point(input_files):
