@@ -1161,8 +1161,17 @@ properties:
           predictive.solver, whose jit setting the sweep therefore shares). Keys as in predictive.solver;
           why these values: docs/method.md §8.2.1.
         type: object
-        default: {mu_strategy: monotone, warm_mu_strategy: monotone, warm_mu_init: 1.0e-3, warm_bound_push: 1.0e-3, barrier_tol_factor: 100, warm_ipopt: {max_iter: 150}}
+        default: {mu_strategy: monotone, warm_mu_strategy: monotone, warm_mu_init: 1.0e-3, warm_bound_push: 1.0e-3, barrier_tol_factor: 100}
         additionalProperties: true
+      warm_max_iter:
+        description: >-
+          IPOPT iteration limit of the sweep's warm starts (the other warm options, predictive.solver's
+          warm_ipopt included, stay as they are). Converged warm starts take 13–43 iterations on the
+          default grid; a warm start that is not converging is better continued in steps
+          (warm_substeps) than run to predictive.solver.max_iter (docs/method.md §9.2).
+        type: integer
+        minimum: 1
+        default: 150
       warm_substeps:
         description: >-
           When a point's warm start does not converge, continue from the same source seat to the point in

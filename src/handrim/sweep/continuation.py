@@ -19,7 +19,8 @@ One point (:meth:`SeatSweep.solve_point`):
    a branch question: it goes to step 7.
    Every solve of the sweep uses ``predictive.solver`` with ``sweep.solver`` on top (default: the
    monotone barrier update, which also avoids the adaptive update's occasional very expensive
-   iterations on cold starts); cold starts are capped at ``cold_max_iter`` iterations.
+   iterations on cold starts); cold starts are capped at ``cold_max_iter`` iterations, warm
+   starts at ``warm_max_iter``.
 4. **Multistarts** at fixed points (every ``stride``-th row and column from the base seat):
    ``starts`` cold solves, start 0 the predictive stage's initial guess (at the base seat, whose
    own solve started from that guess, the numbering starts at 1), start *k* > 0 the guess built for a push
@@ -297,6 +298,8 @@ class SeatSweep:
         # every solve of the sweep: predictive.solver with sweep.solver on top; cold starts capped
         # (a cold start can wander: IPOPT's adaptive barrier update once spent 0.4 s per iteration)
         self.options = SolverOptions.from_dict({**(s.solver or {}), **settings.solver})
+        # the warm starts' iteration cap, on top of every other warm option (warm_ipopt's MUMPS settings)
+        self.options.warm_ipopt = {**self.options.warm_ipopt, "max_iter": settings.warm_max_iter}
         self.cold_options = SolverOptions.from_dict(
             {**(s.solver or {}), **settings.solver, "max_iter": settings.cold_max_iter}
         )

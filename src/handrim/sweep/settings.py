@@ -61,6 +61,7 @@ class SweepSettings:
     x_cm: tuple[float, ...]
     y_cm: tuple[float, ...]
     solver: dict[str, Any]
+    warm_max_iter: int
     warm_substeps: int
     cold_restart: bool
     cold_max_iter: int
@@ -92,6 +93,7 @@ class SweepSettings:
             x_cm=tuple(axis_values(s["x_cm"], "x_cm")),
             y_cm=tuple(axis_values(s["y_cm"], "y_cm")),
             solver=dict(s["solver"] or {}),
+            warm_max_iter=int(s["warm_max_iter"]),
             warm_substeps=int(s["warm_substeps"]),
             cold_restart=bool(s["cold_restart"]),
             cold_max_iter=int(s["cold_max_iter"]),
