@@ -105,6 +105,13 @@ def test_a_failed_warm_start_is_continued_in_two_steps_before_a_cold_restart(
     assert [a["start"] for a in res.timing["attempts"]] == ["warm:x+0,y+0", "warm:x+0,y+0/2"]
     assert res.record["objective"] == pytest.approx(corner.objective, rel=1e-6)
 
+    # a source at this very parameter (the sensitivity re-solves a seat from its own solution):
+    # step 1 would repeat the failed warm start, so the cold restart follows at once
+    full_step.clear()
+    same = sweep.solve_point(i0, j0, source)
+    assert full_step == ["warm:x+0,y+0"]
+    assert [a["start"] for a in same.timing["attempts"]] == ["warm:x+0,y+0", "cold:0"], same.timing
+
     monkeypatch.setattr(sweep, "settings", replace(sweep.settings, warm_substeps=1))
     res1 = sweep.solve_point(int(corner.row), int(corner.col), source)
     assert res1.record["cold_restart"] and res1.record["start"].startswith("cold:0"), res1.record

@@ -1165,8 +1165,9 @@ properties:
         additionalProperties: true
       warm_max_iter:
         description: >-
-          IPOPT iteration limit of the sweep's warm starts (the other warm options, predictive.solver's
-          warm_ipopt included, stay as they are). Converged warm starts take 13–43 iterations on the
+          IPOPT iteration limit of the sweep's warm starts, added to the other warm options
+          (predictive.solver's warm_ipopt, unless sweep.solver gives its own: sweep.solver replaces
+          predictive.solver key by key). Converged warm starts take 13–43 iterations on the
           default grid; a warm start that is not converging is better continued in steps
           (warm_substeps) than run to predictive.solver.max_iter (docs/method.md §9.2).
         type: integer

@@ -52,6 +52,10 @@ from handrim.ocp.problem import OCP
 
 #: the only IPOPT status that counts as a solved problem
 SOLVED_STATUS = "Solve_Succeeded"
+#: bump when the compiled verification DAE's layout changes (part of its JIT cache key)
+VERIFY_FORMAT = 1
+#: CVODES step limit of one Adams call before that call is repeated with BDF
+ADAMS_MAX_STEPS = 20000
 
 
 @dataclass(frozen=True)
@@ -183,30 +187,49 @@ class Verifier:
                 ["t", "x", "z", "p", "u"],
                 ["ode", "alg", "quad", "zero"],
             )
-            key = hashlib.sha256(
-                b"".join([fun["explicit"].serialize().encode(), fun["lagrange"].serialize().encode()])
-                + np.asarray(ocp.x_scale, float).tobytes()
-                + tau.tobytes()
-                + ca.__version__.encode()
-            ).hexdigest()
-            compiled = _jit.compile_function(fn, jit, jit_cache_dir, source_key=f"verify:{key}", derivatives=True)
+            # keyed by the exact DAE (its serialisation carries the model, scales, control basis
+            # and parameter layout), so no change to this file can load an old library
+            key = hashlib.sha256(f"verify format {VERIFY_FORMAT}\0casadi {ca.__version__}\0".encode())
+            key.update(fn.serialize().encode())
+            mode = _jit.effective_mode(jit)
+            compiled = _jit.compile_function(
+                fn, mode, jit_cache_dir, source_key=f"verify:{key.hexdigest()}", derivatives=True
+            )
             if compiled is not fn:
                 dae, self.compiled = compiled, True
         opts = {"abstol": atol, "reltol": rtol, "max_num_steps": max_num_steps}
         if method not in ("adams", "bdf"):
             raise ValueError(f"verification method {method!r}: use 'adams' or 'bdf'")
         self.method = method
-        bdf = ca.integrator("reintegrate_bdf", "cvodes", dae, 0.0, list(tau), opts)
+        self._bdf_args = ("reintegrate_bdf", "cvodes", dae, 0.0, list(tau), opts)
+        self._bdf: ca.Function | None = None
         if method == "adams":
-            adams = {**opts, "linear_multistep_method": "adams", "nonlinear_solver_iteration": "functional"}
+            # a stiff stretch shows as a convergence failure or as step exhaustion (a converged
+            # interval takes about 70 steps): give up early there and let BDF take that call
+            adams = {
+                **opts,
+                "linear_multistep_method": "adams",
+                "nonlinear_solver_iteration": "functional",
+                "max_num_steps": min(max_num_steps, ADAMS_MAX_STEPS),
+            }
             self.integrator = ca.integrator("reintegrate", "cvodes", dae, 0.0, list(tau), adams)
-            self.fallback = bdf
         else:
-            self.integrator, self.fallback = bdf, None
+            self.integrator = self.bdf
         self.fallbacks = 0  # calls of the last verify() repeated with BDF
         self._maps: dict[tuple[str, int], ca.Function] = {}
         self._fun = fun
         self.groups = ocp.verification.groups
+
+    @property
+    def bdf(self) -> ca.Function:
+        """The BDF integrator (built on first use: with Adams it is only the fallback)."""
+        if self._bdf is None:
+            self._bdf = ca.integrator(*self._bdf_args)
+        return self._bdf
+
+    @property
+    def fallback(self) -> ca.Function | None:
+        return self.bdf if self.method == "adams" else None
 
     def _params(self, sol: OCPSolution, k: int) -> np.ndarray:
         d = self.degree

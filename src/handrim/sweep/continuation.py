@@ -354,17 +354,20 @@ class SeatSweep:
         each step warm from the previous one (a warm start that fails over the whole step often
         converges over half of it: the active set changes between the two seats)."""
         tr = self.transcription(source.mesh)
-        cur, spent = source, 0.0
+        cur, spent, iters = source, 0.0, 0
         for k in range(1, n):
             step = tr.solve(source.p + (p - source.p) * (k / n), warm=cur)
             spent += step.solve_time
+            iters += max(step.iterations, 0)
             if not step.success:
                 status, reason = classify_unsolved(step)
                 return Attempt(
                     start, None, status, f"step {k} of {n}: {reason}", timing={"kind": "warm", "solve_s": spent}
                 )
             cur = step
-        att = self._finish(start, tr.solve(p, warm=cur), {"kind": "warm"})
+        last = tr.solve(p, warm=cur)
+        # the attempt's iterations and time are the whole continuation's (grid.csv `iterations`)
+        att = self._finish(start, replace(last, iterations=last.iterations + iters), {"kind": "warm"})
         att.timing["solve_s"] += spent
         return att
 
@@ -456,8 +459,10 @@ class SeatSweep:
             attempts.append(self.warm(p, src, f"warm:{name}"))
         warm_converged = any(a.solution is not None and a.solution.success for a in attempts)
         n_steps = self.settings.warm_substeps
-        if attempts and not warm_converged and n_steps > 1:  # halve the step before going cold
-            name, src = sources[0]
+        name, src = sources[0] if sources else (None, None)
+        # halve the step before going cold (not when the source is at this very parameter, e.g. the
+        # sensitivity's re-solve of a seat from its own solution: step 1 would repeat the failure)
+        if attempts and not warm_converged and n_steps > 1 and not np.array_equal(src.p, p):
             attempts.append(self.warm_in_steps(p, src, f"warm:{name}/{n_steps}", n_steps))
             warm_converged = attempts[-1].solution is not None and attempts[-1].solution.success
         ks: list[int] = []
