@@ -20,7 +20,8 @@ columns never include it.
 Columns
 -------
 jit         whether the per-interval functions ran compiled
-compile     one-off JIT compile of this scenario's functions (0 when cached or shared with an earlier scenario)
+compile     one-off JIT compile of this scenario's functions, the verification's DAE included (0 when cached or
+            shared with an earlier scenario)
 build       problem assembly (symbolic model, actuators, OCP) + NLP transcription of the final mesh, as a
             new process pays it with a warm NLP cache (handrim.ocp.nlp_cache; the first build of a
             problem on a machine derives the functions: about 1 s more)
@@ -66,6 +67,7 @@ def precompile(inputs, reference, settings) -> tuple[float, bool]:
     pb.set_initial_wheel_speed(initial_wheel_speed(pb.settings, reference)[0])
     before = jit.STATS.compile_s
     fns = interval_functions(pb.ocp, settings.degree, opts.jit, opts.jit_cache_dir)
+    make_verifier(pb, pb.settings)  # the verification's DAE, compiled (or loaded) like the NLP's functions
     return jit.STATS.compile_s - before, fns.compiled
 
 
