@@ -48,6 +48,7 @@ from handrim.config import load_config  # noqa: E402
 from handrim.ocp import SolverOptions, jit  # noqa: E402
 from handrim.ocp.structured import interval_functions  # noqa: E402
 from handrim.predictive.problem import PushProblem  # noqa: E402
+from handrim.predictive.solve import make_verifier  # noqa: E402
 from handrim.predictive.stage import load_inputs  # noqa: E402
 from handrim.sweep.continuation import base_scenario_settings  # noqa: E402
 from handrim.sweep.settings import SweepSettings  # noqa: E402
@@ -55,7 +56,8 @@ from handrim.sweep.stage import GRID, SUMMARY, TIMING, input_paths, run_all  # n
 
 
 def precompile(paths, config) -> tuple[float, bool]:
-    """Compile (or load) the sweep NLP's per-interval functions once, as the jobs will use them."""
+    """Compile (or load) the sweep NLP's per-interval functions and the verification's DAE once, as
+    the jobs will use them."""
     settings = SweepSettings.from_config(config["sweep"])
     scen = base_scenario_settings(config["predictive"], settings.base_scenario)
     opts = SolverOptions.from_dict({**(scen.solver or {}), **settings.solver})
@@ -63,6 +65,7 @@ def precompile(paths, config) -> tuple[float, bool]:
     pb = PushProblem(inputs, scen)
     before = jit.STATS.compile_s
     fns = interval_functions(pb.ocp, scen.degree, opts.jit, opts.jit_cache_dir)
+    make_verifier(pb, pb.settings)  # and the verification's DAE
     return jit.STATS.compile_s - before, fns.compiled
 
 
