@@ -612,10 +612,14 @@ def test_ctrl_c_during_the_sweep_and_a_rerun_finishes_it(local_run, tmp_path):
     # while the final outputs made from it are up to date): the base solve stays
     for path in [*rows.iterdir(), *(p for p in sweep.iterdir() if p.is_file())]:
         path.unlink()
-    row_log = wd / "results" / SUBJECT / "logs" / "sweep_row_00.log"
-    row_log.unlink(missing_ok=True)
+    # interrupted while the sensitivity job re-solves the recommended seats (several seconds): the
+    # quick grid's row job is a single warm solve and may finish before a signal reaches it
+    sens_log = wd / "results" / SUBJECT / "logs" / "sweep_sensitivity.log"
+    sens_log.unlink(missing_ok=True)
+    sens_outputs = ["sensitivity.csv", "sensitivity.json", "sensitivity_timing.json"]
+    sens_key = ("sweep_sensitivity", (("subject", SUBJECT),))
     planned = _dry_run(wd, LOCAL_ARGS, env, tmp_path / "dry_before.log")
-    assert ("sweep_row", (("row", "00"), ("subject", SUBJECT))) in planned
+    assert ("sweep_row", (("row", "00"), ("subject", SUBJECT))) in planned and sens_key in planned, planned
 
     log = tmp_path / "interrupted.log"
     with open(log, "w", encoding="utf-8") as out:
@@ -629,9 +633,9 @@ def test_ctrl_c_during_the_sweep_and_a_rerun_finishes_it(local_run, tmp_path):
             start_new_session=True,
         )
         try:
-            # mid-sweep: the row job's script has started (it opened its log; its first seat is
-            # solved tens of seconds later, after the problem is built)
-            _wait("the sweep row job to start", row_log.exists, 900, proc, log, poll=0.2)
+            # mid-sweep: the sensitivity job's script has started (it opened its log; its solves
+            # follow after the problem is built)
+            _wait("the sweep sensitivity job to start", sens_log.exists, 900, proc, log, poll=0.2)
             os.killpg(proc.pid, signal.SIGINT)  # what Ctrl-C in a terminal sends
             proc.wait(timeout=300)
         except subprocess.TimeoutExpired:
@@ -639,12 +643,21 @@ def test_ctrl_c_during_the_sweep_and_a_rerun_finishes_it(local_run, tmp_path):
             pytest.fail(f"Snakemake did not stop within 300 s of SIGINT:\n{log.read_text()[-4000:]}")
     text = log.read_text(errors="replace")
     assert proc.returncode != 0, text[-3000:]
-    assert not _no_partial_output(rows, names), list(rows.iterdir())
-
     interrupted = parse_log(text)
     done = {interrupted.jobs[j].key for j in interrupted.finished if j in interrupted.jobs}
+    assert sens_key not in done, "the sensitivity job finished before the interrupt: nothing was interrupted"
+    # the interrupted job's outputs: absent, or (when its script had just written them, before
+    # Snakemake recorded the job as finished) complete files that the rerun replaces; never a
+    # half-written file or an atomic writer's temporary
+    assert not list(sweep.glob(".*")) and not list(rows.glob(".*")), list(sweep.iterdir())
+    for name in sens_outputs:
+        if (sweep / name).exists():
+            _ = pd.read_csv(sweep / name) if name.endswith(".csv") else json.loads((sweep / name).read_text())
+    # the jobs that finished before the interrupt left complete outputs (the row's three files)
+    assert sorted(p.name for p in rows.glob("row_00.*")) == sorted(names), list(rows.iterdir())
+
     todo = _dry_run(wd, LOCAL_ARGS, env, tmp_path / "dry_after.log")
-    assert ("sweep_row", (("row", "00"), ("subject", SUBJECT))) in todo
+    assert sens_key in todo
     assert todo == planned - done, (sorted(todo), sorted(planned - done))
     rc, text, _ = run_bounded(snakemake_cmd(wd, *LOCAL_ARGS), wd, tmp_path / "rerun.log", env, PARTIAL_TIMEOUT_S)
     assert rc == 0, text[-4000:]
