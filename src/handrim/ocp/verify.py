@@ -146,6 +146,8 @@ class Verifier:
     ):
         if ocp.verification is None:
             raise ValueError("the OCP has no explicit dynamics for verification (set_verification)")
+        if method not in ("adams", "bdf"):
+            raise ValueError(f"verification method {method!r}: use 'adams' or 'bdf'")
         self.ocp = ocp
         self.degree = degree
         fun = ocp.functions()
@@ -176,7 +178,8 @@ class Verifier:
         pp = ca.vertcat(p, h, ca.vec(Uc))
         dae = {"x": xs, "t": s, "p": pp, "ode": h * xdot / ocp.x_scale, "quad": h * L}
         self.compiled = False
-        if _jit.effective_mode(jit) != "false":
+        mode = _jit.effective_mode(jit)
+        if mode != "false":
             # the DAE (and the derivatives CVODES takes of it) as compiled C: same values, about
             # 2x less time per re-integration than the SX virtual machine (docs/method.md §8.5)
             none = ca.SX(0, 1)
@@ -191,15 +194,12 @@ class Verifier:
             # and parameter layout), so no change to this file can load an old library
             key = hashlib.sha256(f"verify format {VERIFY_FORMAT}\0casadi {ca.__version__}\0".encode())
             key.update(fn.serialize().encode())
-            mode = _jit.effective_mode(jit)
             compiled = _jit.compile_function(
                 fn, mode, jit_cache_dir, source_key=f"verify:{key.hexdigest()}", derivatives=True
             )
             if compiled is not fn:
                 dae, self.compiled = compiled, True
         opts = {"abstol": atol, "reltol": rtol, "max_num_steps": max_num_steps}
-        if method not in ("adams", "bdf"):
-            raise ValueError(f"verification method {method!r}: use 'adams' or 'bdf'")
         self.method = method
         self._bdf_args = ("reintegrate_bdf", "cvodes", dae, 0.0, list(tau), opts)
         self._bdf: ca.Function | None = None
@@ -226,10 +226,6 @@ class Verifier:
         if self._bdf is None:
             self._bdf = ca.integrator(*self._bdf_args)
         return self._bdf
-
-    @property
-    def fallback(self) -> ca.Function | None:
-        return self.bdf if self.method == "adams" else None
 
     def _params(self, sol: OCPSolution, k: int) -> np.ndarray:
         d = self.degree
@@ -272,10 +268,10 @@ class Verifier:
         try:
             return run(self.integrator)
         except RuntimeError:
-            if self.fallback is None:
+            if self.method != "adams":
                 raise
             self.fallbacks += 1
-            return run(self.fallback)
+            return run(self.bdf)
 
     # -- whole horizon -----------------------------------------------------------------------
     def _horizon(self, sol: OCPSolution):
