@@ -298,8 +298,6 @@ class SeatSweep:
         # every solve of the sweep: predictive.solver with sweep.solver on top; cold starts capped
         # (a cold start can wander: IPOPT's adaptive barrier update once spent 0.4 s per iteration)
         self.options = SolverOptions.from_dict({**(s.solver or {}), **settings.solver})
-        # the warm starts' iteration cap, on top of every other warm option (warm_ipopt's MUMPS settings)
-        self.options.warm_ipopt = {**self.options.warm_ipopt, "max_iter": settings.warm_max_iter}
         self.cold_options = SolverOptions.from_dict(
             {**(s.solver or {}), **settings.solver, "max_iter": settings.cold_max_iter}
         )
@@ -347,7 +345,11 @@ class SeatSweep:
     def warm(self, p: np.ndarray, source: OCPSolution, start: str) -> Attempt:
         """Warm start (primal + dual) from a solution, on that solution's mesh (the sweep mesh
         in the continuation; a refined one when the sensitivity step starts from a refined point)."""
-        return self._finish(start, self.transcription(source.mesh).solve(p, warm=source), {"kind": "warm"})
+        return self._finish(start, self._warm_solve(self.transcription(source.mesh), p, source), {"kind": "warm"})
+
+    def _warm_solve(self, tr: Collocation, p: np.ndarray, source: OCPSolution) -> OCPSolution:
+        """A warm start (primal + dual) capped at ``warm_max_iter`` iterations."""
+        return tr.solve(p, warm=source, max_iter=self.settings.warm_max_iter)
 
     def warm_in_steps(self, p: np.ndarray, source: OCPSolution, start: str, n: int) -> Attempt:
         """Continuation to ``p`` in ``n`` equal parameter steps from the source's own parameters,
@@ -356,7 +358,7 @@ class SeatSweep:
         tr = self.transcription(source.mesh)
         cur, spent, iters = source, 0.0, 0
         for k in range(1, n):
-            step = tr.solve(source.p + (p - source.p) * (k / n), warm=cur)
+            step = self._warm_solve(tr, source.p + (p - source.p) * (k / n), cur)
             spent += step.solve_time
             iters += max(step.iterations, 0)
             if not step.success:
@@ -365,7 +367,7 @@ class SeatSweep:
                     start, None, status, f"step {k} of {n}: {reason}", timing={"kind": "warm", "solve_s": spent}
                 )
             cur = step
-        last = tr.solve(p, warm=cur)
+        last = self._warm_solve(tr, p, cur)
         # the attempt's iterations and time are the whole continuation's (grid.csv `iterations`)
         att = self._finish(start, replace(last, iterations=last.iterations + iters), {"kind": "warm"})
         att.timing["solve_s"] += spent
