@@ -306,7 +306,12 @@ def solve_scenario(
 
 
 def stabilised_cold_solve(
-    tr: Collocation, p: np.ndarray, guess, factors: list[float], stabilisation_index: int = P["velocity_stabilisation"]
+    tr: Collocation,
+    p: np.ndarray,
+    guess,
+    factors: list[float],
+    stabilisation_index: int = P["velocity_stabilisation"],
+    max_iter: int | None = None,
 ) -> OCPSolution:
     """Cold solve of the stabilised problem: first without the velocity stabilisation (σ = 0, the
     plain index-3 form, which converges from a cold start in a fraction of the iterations —
@@ -314,19 +319,20 @@ def stabilised_cold_solve(
     direct cold solve at σ = 1 if either step fails. ``factors``: the time-weight continuation of
     :func:`continuation_solve` for the first step (empty = a plain cold solve). Iterations and
     solve times of every step are summed into the returned solution. ``stabilisation_index``: σ's
-    position in ``p`` (another problem with the same switch, e.g. :mod:`handrim.predictive.direct_torque`)."""
+    position in ``p`` (another problem with the same switch, e.g. :mod:`handrim.predictive.direct_torque`).
+    ``max_iter``: IPOPT's iteration limit of every step (default: the transcription's)."""
     i = stabilisation_index
     plain = p.copy()
     plain[i] = 0.0
-    first = continuation_solve(tr, plain, guess, factors) if factors else tr.solve(plain, guess)
+    first = continuation_solve(tr, plain, guess, factors) if factors else tr.solve(plain, guess, max_iter=max_iter)
     steps = [first]
     sol = first
     if first.success:
         tr.prepare_warm()
-        sol = tr.solve(p, warm=first)
+        sol = tr.solve(p, warm=first, max_iter=max_iter)
         steps.append(sol)
     if not sol.success:
-        sol = continuation_solve(tr, p, guess, factors) if factors else tr.solve(p, guess)
+        sol = continuation_solve(tr, p, guess, factors) if factors else tr.solve(p, guess, max_iter=max_iter)
         steps.append(sol)
     return replace(
         sol, iterations=sum(max(s.iterations, 0) for s in steps), solve_time=sum(s.solve_time for s in steps)

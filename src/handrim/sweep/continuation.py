@@ -298,12 +298,9 @@ class SeatSweep:
         # every solve of the sweep: predictive.solver with sweep.solver on top; cold starts capped
         # (a cold start can wander: IPOPT's adaptive barrier update once spent 0.4 s per iteration)
         self.options = SolverOptions.from_dict({**(s.solver or {}), **settings.solver})
-        self.cold_options = SolverOptions.from_dict(
-            {**(s.solver or {}), **settings.solver, "max_iter": settings.cold_max_iter}
-        )
+        self.cold_options = replace(self.options, max_iter=settings.cold_max_iter)  # for refined meshes
         self.tr = Collocation(self.pb.ocp, mesh, self.options)
         self.tr.prepare_warm()
-        self.tr_cold = Collocation(self.pb.ocp, mesh, self.cold_options)
         self.scales = variable_scales(self.pb.ocp, mesh)
         if self.scales.size != self.tr.n_variables:  # pragma: no cover - layout changed in handrim.ocp
             raise RuntimeError("variable_scales does not match the transcription's decision vector")
@@ -404,7 +401,8 @@ class SeatSweep:
             guess = self.cold_guess(p, k)
         except InfeasibleScenario as exc:
             return Attempt(start, None, "failed", f"no initial guess: {exc}", timing={"kind": "cold"})
-        return self._finish(start, stabilised_cold_solve(self.tr_cold, p, guess, []), {"kind": "cold"})
+        sol = stabilised_cold_solve(self.tr, p, guess, [], max_iter=self.settings.cold_max_iter)
+        return self._finish(start, sol, {"kind": "cold"})
 
     def refine(self, p: np.ndarray, sol: OCPSolution) -> tuple[OCPSolution, VerificationReport | None, float]:
         """Refine the mesh from ``sol`` as the predictive stage does
