@@ -107,6 +107,7 @@ def bench(inputs, reference, pconf, name):
     row["it_all"] = sum(h.ipopt_iterations for h in res.refinement.history)
     ver = res.verifier or make_verifier(pb, pb.settings, sol.mesh.degree)
     t0 = time.perf_counter()
+    ver.forget()  # the refinement's last interval re-integration is kept for its solution: time it afresh
     rep = ver.verify(sol, verification_tolerances(pb.settings))
     row["verify"] = time.perf_counter() - t0
     row["verified"] = rep.verified

@@ -10,11 +10,13 @@ The optimum is the quintic θ = D (10 s³ − 15 s⁴ + 6 s⁵), s = t/T, with c
 with a final-time cost w·T and T free the optimal time is T* = (3600 I² D² / w)^(1/6).
 """
 
+from dataclasses import replace
+
 import casadi as ca
 import numpy as np
 import pytest
 
-from handrim.ocp import OCP, Collocation, Mesh, Verifier, refine
+from handrim.ocp import OCP, Collocation, Mesh, SolverOptions, Verifier, refine
 from handrim.ocp.mesh import split_counts
 
 INERTIA, ANGLE, T_FIX, W_TIME = 2.0, 1.5, 0.4, 50.0
@@ -273,3 +275,89 @@ def test_structured_assembly_matches_whole_graph(free_time):
     assert a.iterations == b.iterations
     np.testing.assert_allclose(a.w, b.w, rtol=1e-9, atol=1e-10)
     assert a.objective == pytest.approx(b.objective, rel=1e-12)
+
+
+def constrained_wheel_ocp(free_time: bool) -> OCP:
+    """The wheel problem with a speed bound (touched at the speed peak when the time is fixed) and
+    a torque path constraint (an active arc when the time is fixed; inactive when it is free)."""
+    ocp = wheel_ocp(free_time=free_time)
+    ocp.bound("omega", ub=6.5)
+    ocp.add_path("torque_limit", ocp["tau"], -90.0, 90.0, scale=100.0)
+    return ocp
+
+
+@pytest.mark.parametrize("free_time", [False, True])
+def test_multipliers_are_carried_onto_a_refined_mesh(free_time):
+    """``interpolated_duals``: the identity on the same mesh; on the mesh with every interval
+    halved, the multipliers IPOPT finds there — to 1e-6 when nothing is active (smooth densities:
+    a wrong interval-length or quadrature factor would be off by 50–100 %), and for the
+    collocation and algebraic rows to 2 % with an active arc and a touch point (whose point
+    multiplier no density interpolates). The re-solve from them (``warm_primal``) reaches the fine
+    mesh's own optimum (1e-9) in fewer iterations than from the primal point alone."""
+    ocp = constrained_wheel_ocp(free_time)
+    coarse = Collocation(ocp, Mesh.uniform(16, 3)).solve([INERTIA])
+    assert coarse.success
+    lam_x, lam_g = Collocation(ocp, coarse.mesh).interpolated_duals(coarse)
+    np.testing.assert_allclose(lam_x, coarse.lam_x, rtol=1e-9, atol=1e-9 * np.abs(coarse.lam_x).max())
+    np.testing.assert_allclose(lam_g, coarse.lam_g, rtol=1e-9, atol=1e-9 * np.abs(coarse.lam_g).max())
+
+    opts = SolverOptions(refine_mu_init=1e-8, refine_bound_push=1e-8)
+    tr = Collocation(ocp, coarse.mesh.split([2] * 16), opts)
+    fine = tr.solve([INERTIA])
+    lam_x, lam_g = tr.interpolated_duals(coarse)
+    n, m = tr.mesh.n_intervals * 3, tr.rows_per_point
+    rows, rows_fine = lam_g[: n * m].reshape(n, m), fine.lam_g[: n * m].reshape(n, m)
+    nx = ocp.nx
+
+    def rel(a, b):
+        return np.linalg.norm(a - b) / np.linalg.norm(b)
+
+    if free_time:
+        assert rel(lam_g, fine.lam_g) < 1e-6 and rel(lam_x, fine.lam_x) < 1e-6
+    else:
+        assert rel(rows[:, :nx], rows_fine[:, :nx]) < 0.02  # defects
+        assert rel(rows[:, nx : nx + 1], rows_fine[:, nx : nx + 1]) < 0.02  # I·α − τ = 0
+    carried = tr.solve([INERTIA], coarse, warm_primal=True)
+    zero = replace(coarse, lam_x=np.zeros_like(coarse.lam_x), lam_g=np.zeros_like(coarse.lam_g))
+    assert tr.interpolated_duals(zero) is None  # nothing to carry: the primal-only start
+    primal_only = tr.solve([INERTIA], zero, warm_primal=True)
+    for sol in (carried, primal_only):
+        assert sol.success and sol.warm_started
+        assert abs(sol.objective - fine.objective) <= 1e-9 * abs(fine.objective)
+    assert carried.iterations < primal_only.iterations, (carried.iterations, primal_only.iterations)
+
+
+def test_a_failed_start_from_carried_multipliers_falls_back_to_the_primal_point(monkeypatch):
+    """When the start from carried multipliers fails (here: its solver stopped after one
+    iteration), the primal point alone is solved; iterations and times of both are in the result."""
+    ocp = constrained_wheel_ocp(False)
+    coarse = Collocation(ocp, Mesh.uniform(16, 3)).solve([INERTIA])
+    tr = Collocation(ocp, coarse.mesh.split([2] * 16))
+    zero = replace(coarse, lam_x=0 * coarse.lam_x, lam_g=0 * coarse.lam_g)
+    reference = tr.solve([INERTIA], zero, warm_primal=True)
+    assert reference.success
+    solver = tr._solver
+    monkeypatch.setattr(tr, "_solver", lambda warm, max_iter=None: solver(warm, 1 if warm == "refine" else max_iter))
+    sol = tr.solve([INERTIA], coarse, warm_primal=True)
+    assert sol.success and sol.warm_started
+    assert sol.objective == reference.objective
+    assert sol.iterations == reference.iterations + 1 and sol.solve_time > reference.solve_time
+
+
+def test_the_kept_interval_reintegration_follows_the_solution_values():
+    """The mesh refinement estimates a solution's interval errors and then verifies it: the second
+    call reuses the first re-integration — the same report as a fresh verifier's — while a
+    solution with other values (controls changed by 0.1 %) is re-integrated."""
+    ocp = wheel_ocp()
+    sol = Collocation(ocp, Mesh.uniform(8, 3)).solve([INERTIA])
+    ver = Verifier(ocp, 3, rtol=1e-12, atol=1e-12)
+    first = ver.interval_deviations(sol)
+    rep = ver.verify(sol, TOLERANCES)
+    fresh = Verifier(ocp, 3, rtol=1e-12, atol=1e-12).verify(sol, TOLERANCES)
+    assert rep.quantities == fresh.quantities
+    for group, dev in first.items():
+        np.testing.assert_array_equal(rep.interval_deviations[group], dev)
+    other = ver.interval_deviations(replace(sol, U=sol.U * 1.001))
+    assert not np.array_equal(other["angle"], first["angle"])
+    ver.forget()
+    np.testing.assert_array_equal(ver.interval_deviations(sol)["angle"], first["angle"])

@@ -547,6 +547,19 @@ properties:
             type: number
             exclusiveMinimum: 0
             default: 1.0e-4
+          refine_mu_init:
+            description: >-
+              Initial barrier parameter of the re-solve after a mesh refinement, which starts from the
+              previous round's primal and dual values carried onto the finer mesh (already optimal up to
+              the change of discretisation); other settings as warm solves (measurements: docs/method.md §8.2.1).
+            type: number
+            exclusiveMinimum: 0
+            default: 1.0e-8
+          refine_bound_push:
+            description: The warm-start bound pushes (as warm_bound_push) of the re-solve after a mesh refinement.
+            type: number
+            exclusiveMinimum: 0
+            default: 1.0e-8
           barrier_tol_factor:
             description: IPOPT's barrier subproblem tolerance factor (IPOPT default 10); 100 = looser barrier subproblems, fewer iterations per barrier update.
             type: number

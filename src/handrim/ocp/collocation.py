@@ -94,6 +94,11 @@ class SolverOptions:
     warm_bound_push: float | None = None
     warm_mu_strategy: str | None = None
     warm_ipopt: dict[str, Any] = field(default_factory=dict)  # further IPOPT options of warm-started solves only
+    #: barrier parameter and bound pushes of the re-solve after a mesh refinement, which starts from
+    #: the previous round's primal-dual point interpolated onto the finer mesh (already optimal up to
+    #: the discretisation change); otherwise as a warm solve
+    refine_mu_init: float | None = None
+    refine_bound_push: float | None = None
     #: JIT compilation of the per-interval functions: "auto" (when a C compiler is found), "true",
     #: "false"/None (see handrim.ocp.jit; results are identical either way); the library cache folder
     jit: str | bool | None = None
@@ -120,19 +125,24 @@ class SolverOptions:
         opts.extra.update(d)
         return opts
 
-    def ipopt(self, warm: bool) -> dict[str, Any]:
+    def ipopt(self, warm: bool | str) -> dict[str, Any]:
+        """IPOPT options of a cold (``False``), warm (``True``) or ``"refine"`` solve (a warm solve
+        with the ``refine_*`` barrier parameter and bound pushes where set)."""
         o: dict[str, Any] = {"print_level": 0, "sb": "yes", "hessian_approximation": "exact"}
         for name in self._IPOPT_NAMES:
             value = getattr(self, name)
             if value is not None:
                 o[name] = int(value) if name == "max_iter" else value
         if warm:
+            refine = warm == "refine"
+            mu_init = self.refine_mu_init if refine and self.refine_mu_init is not None else self.warm_mu_init
+            push = self.refine_bound_push if refine and self.refine_bound_push is not None else self.warm_bound_push
             if self.warm_mu_strategy:
                 o["mu_strategy"] = self.warm_mu_strategy
             o["warm_start_init_point"] = "yes"
-            if self.warm_mu_init is not None:
-                o["mu_init"] = self.warm_mu_init
-            if self.warm_bound_push is not None:
+            if mu_init is not None:
+                o["mu_init"] = mu_init
+            if push is not None:
                 for key in (
                     "warm_start_bound_push",
                     "warm_start_bound_frac",
@@ -140,7 +150,7 @@ class SolverOptions:
                     "warm_start_slack_bound_frac",
                     "warm_start_mult_bound_push",
                 ):
-                    o[key] = self.warm_bound_push
+                    o[key] = push
         o.update(self.extra)
         if warm:
             o.update(self.warm_ipopt or {})
@@ -268,6 +278,7 @@ class Collocation:
         self.tau = mesh.tau
         C, D, B = ca.collocation_coeff(list(self.tau))
         C, B = np.array(C), np.array(B).reshape(-1)
+        self.quadrature_weights = B
         xs, us, zs = ocp.x_scale, ocp.u_scale, ocp.z_scale
         free_tf = ocp.free_final_time
 
@@ -289,6 +300,7 @@ class Collocation:
         self.n_constraints = int(self._nlp["g"].numel())
         na = int(ocp.alg.numel())
         plb, pub, pscale = ocp.path_bounds()
+        self.rows_per_point = nx + na + int(pscale.size)  # defects, algebraic rows, path rows
         blb, bub, bscale = ocp.boundary_bounds()
 
         # bounds of the scaled variables
@@ -370,7 +382,8 @@ class Collocation:
         return {"x": w, "p": P, "f": J, "g": g}
 
     # -- solvers ---------------------------------------------------------------------------
-    def _solver(self, warm: bool, max_iter: int | None = None) -> ca.Function:
+    def _solver(self, warm: bool | str, max_iter: int | None = None) -> ca.Function:
+        """The IPOPT solver of a cold (``False``), warm (``True``) or ``"refine"`` solve."""
         key = (warm, max_iter)
         if key not in self._solvers:
             ipopt = self.options.ipopt(warm)
@@ -384,7 +397,8 @@ class Collocation:
                 # which JIT-compiled interval functions could not provide. Same in both modes, so
                 # compiled and interpreted solves give identical results.
                 opts.update(no_nlp_grad=True, calc_f=False, calc_g=False, calc_lam_p=False, calc_lam_x=False)
-            self._solvers[key] = ca.nlpsol("ocp_warm" if warm else "ocp", "ipopt", self._nlp, opts)
+            name = {False: "ocp", True: "ocp_warm", "refine": "ocp_refine"}[warm]
+            self._solvers[key] = ca.nlpsol(name, "ipopt", self._nlp, opts)
         return self._solvers[key]
 
     def prepare_warm(self) -> None:
@@ -464,11 +478,13 @@ class Collocation:
 
         ``warm`` (a solution on the same mesh) warm-starts primal and dual values (IPOPT's
         ``warm_start_init_point`` with small bound pushes). Otherwise ``guess`` (``None``, a
-        :class:`Guess` or a solution on any mesh, interpolated) initialises the primal values;
-        with ``warm_primal`` the interpolated point is kept as it is (warm-start options, zero
-        duals) — the right choice after mesh refinement, where the guess is already optimal
-        up to discretisation error. A failed primal warm start is retried cold. ``max_iter``
-        overrides the configured iteration limit for this solve.
+        :class:`Guess` or a solution on any mesh, interpolated) initialises the primal values.
+        With ``warm_primal`` and a solution as the guess — the re-solve after mesh refinement,
+        whose guess is already optimal up to discretisation error — the interpolated primal point
+        and the multipliers carried over by :meth:`interpolated_duals` start a ``"refine"`` solve
+        (``refine_mu_init``, ``refine_bound_push``); if that fails, the primal point alone (zero
+        duals, warm options), then a cold solve. ``max_iter`` overrides the configured iteration
+        limit for this solve. Iterations and times of every attempt are summed.
         """
         ocp = self.ocp
         p = np.zeros(ocp.np) if p is None else np.asarray(p, float).reshape(-1)
@@ -478,15 +494,78 @@ class Collocation:
             args.update(x0=np.clip(warm.w, self.lbw, self.ubw), lam_x0=warm.lam_x, lam_g0=warm.lam_g)
         else:
             args["x0"] = self.guess_from(warm if warm is not None else guess)
-            if warm_primal and isinstance(warm if warm is not None else guess, OCPSolution):
-                first = self._run(self._solver(True, max_iter), args, p, warm_started=True)
-                if first.success:
-                    return first
-                retry = self._run(self._solver(False, max_iter), args, p, warm_started=False)
-                retry.solve_time += first.solve_time
-                retry.iterations += max(first.iterations, 0)
-                return retry
+            src = warm if warm is not None else guess
+            if warm_primal and isinstance(src, OCPSolution):
+                tries: list[OCPSolution] = []
+                duals = self.interpolated_duals(src)
+                if duals is not None:
+                    lam = {"lam_x0": duals[0], "lam_g0": duals[1]}
+                    tries.append(self._run(self._solver("refine", max_iter), {**args, **lam}, p, warm_started=True))
+                if not tries or not tries[-1].success:
+                    tries.append(self._run(self._solver(True, max_iter), args, p, warm_started=True))
+                if not tries[-1].success:
+                    tries.append(self._run(self._solver(False, max_iter), args, p, warm_started=False))
+                last = tries[-1]
+                last.solve_time = sum(t.solve_time for t in tries)
+                last.iterations = sum(max(t.iterations, 0) for t in tries)
+                return last
         return self._run(self._solver(use_warm, max_iter), args, p, warm_started=use_warm)
+
+    def interpolated_duals(self, sol: OCPSolution) -> tuple[np.ndarray, np.ndarray] | None:
+        """The multipliers ``(lam_x, lam_g)`` of ``sol`` (a solution of the same OCP on another mesh
+        of the same degree) carried onto this mesh; ``None`` when ``sol`` has none to carry.
+
+        From the KKT conditions of the transcription, a collocation-defect multiplier is
+        ``B_j`` times a smooth function of time (the scaled costate), and the multipliers of the
+        algebraic rows, the path rows and the bounds of a collocation point's variables are
+        ``f_k B_j`` times a smooth density. Each density is divided out at ``sol``'s points,
+        evaluated at this mesh's points by the degree ``d − 1`` polynomial of the old interval
+        that holds them (as the controls are) and multiplied back. Multipliers of the initial
+        state, of the final state's own bounds, of ``t_f`` and of the boundary rows are copied.
+        A warm start, not an identity: IPOPT corrects the point (measured on sweep seats: 6–11
+        iterations from ``refine_mu_init`` 1e-8 against 15–23 from zero duals).
+        """
+        ocp, mesh, old = self.ocp, self.mesh, sol.mesh
+        d, m, nx = mesh.degree, self.rows_per_point, ocp.nx
+        nv = nx + ocp.nu + ocp.nz
+        n_old = old.n_intervals * d
+        n_bnd = self.n_constraints - mesh.n_intervals * d * m
+        if (
+            old.degree != d
+            or sol.lam_g.size != n_old * m + n_bnd
+            or sol.lam_x.size != self.n_variables - (mesh.n_intervals * d - n_old) * nv
+            or not (np.any(sol.lam_g) or np.any(sol.lam_x))
+        ):
+            return None
+        B = self.quadrature_weights
+        f_old = np.repeat(np.asarray(old.fractions), d)
+        w_old = np.tile(B, old.n_intervals)
+        lam_g = sol.lam_g[: n_old * m].reshape(n_old, m) / (f_old * w_old)[:, None]
+        lam_g[:, :nx] *= f_old[:, None]  # defect rows: B_j times the density, no f_k
+        lam_x = sol.lam_x[nx : nx + n_old * nv].reshape(n_old, nv) / (f_old * w_old)[:, None]
+        final_state = sol.lam_x[nx + (n_old - 1) * nv : nx + (n_old - 1) * nv + nx].copy()
+        lam_x[-1, :nx] = 0.0  # the final state's bounds: a point value, not a density (copied below)
+        # this mesh's points in sol's intervals (a point on a breakpoint belongs to the interval it ends)
+        s_new = (mesh.breakpoints[:-1, None] + mesh.tau[None, :] * np.asarray(mesh.fractions)[:, None]).ravel()
+        b_old = old.breakpoints
+        k = np.clip(np.searchsorted(b_old, s_new - 1e-12, side="right") - 1, 0, old.n_intervals - 1)
+        local = (s_new - b_old[k]) / np.asarray(old.fractions)[k]
+        G = np.zeros((s_new.size, m))
+        X = np.zeros((s_new.size, nv))
+        for kk in np.unique(k):
+            sel = k == kk
+            W = _lagrange_weights(old.tau, local[sel])
+            G[sel] = W @ lam_g[kk * d : (kk + 1) * d]
+            X[sel] = W @ lam_x[kk * d : (kk + 1) * d]
+        f_new = np.repeat(np.asarray(mesh.fractions), d)
+        w_new = np.tile(B, mesh.n_intervals)
+        G *= (f_new * w_new)[:, None]
+        G[:, :nx] /= f_new[:, None]
+        X *= (f_new * w_new)[:, None]
+        X[-1, :nx] = final_state
+        lam_g_new = np.concatenate([G.reshape(-1), sol.lam_g[n_old * m :]])
+        lam_x_new = np.concatenate([sol.lam_x[:nx], X.reshape(-1), sol.lam_x[nx + n_old * nv :]])
+        return lam_x_new, lam_g_new
 
     def _run(self, solver: ca.Function, args: dict, p: np.ndarray, warm_started: bool) -> OCPSolution:
         ocp = self.ocp

@@ -217,8 +217,13 @@ class Verifier:
             self.integrator = self.bdf
         self.fallbacks = 0  # calls of the last verify() repeated with BDF
         self._maps: dict[tuple[str, int], ca.Function] = {}
+        self._last_interval: tuple | None = None  # (solution key, interval re-integration, fallbacks)
         self._fun = fun
         self.groups = ocp.verification.groups
+
+    def forget(self) -> None:
+        """Drop the kept interval re-integration (a benchmark timing a fresh verification)."""
+        self._last_interval = None
 
     @property
     def bdf(self) -> ca.Function:
@@ -238,6 +243,20 @@ class Verifier:
         return self._per_interval(sol)[0]
 
     def _per_interval(self, sol: OCPSolution):
+        # the mesh refinement asks for the interval deviations of a solution and then verifies the
+        # same solution: the last result is kept, keyed by what it depends on (the solution's values,
+        # not its identity, and the integrator)
+        key = (id(self.integrator), sol.mesh, sol.tf, sol.p.tobytes(), sol.X.tobytes(), sol.U.tobytes())
+        if self._last_interval is not None and self._last_interval[0] == key:
+            _key, out, fallbacks, _integrator = self._last_interval
+            self.fallbacks += fallbacks  # counted as if integrated again
+            return out
+        before = self.fallbacks
+        out = self._reintegrate_intervals(sol)
+        self._last_interval = (key, out, self.fallbacks - before, self.integrator)  # (holds the id)
+        return out
+
+    def _reintegrate_intervals(self, sol: OCPSolution):
         ocp, d, N = self.ocp, self.degree, sol.mesh.n_intervals
         P = np.column_stack([self._params(sol, k) for k in range(N)])
         X0 = np.column_stack([sol.X[:, k * d] / ocp.x_scale for k in range(N)])

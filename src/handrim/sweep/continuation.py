@@ -408,7 +408,8 @@ class SeatSweep:
         """Refine the mesh from ``sol`` as the predictive stage does
         (:func:`handrim.predictive.solve.refine_solution`, cold-start iteration limit)."""
         t0 = time.perf_counter()
-        sol = replace(sol, p=p)
+        if not np.array_equal(sol.p, p):
+            sol = replace(sol, p=p)
         cur, rep, _how = refine_solution(
             self.pb, self.pb.settings, self.verifier, sol, self.cold_options, transcription=self.transcription(sol.mesh)
         )
