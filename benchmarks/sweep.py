@@ -105,14 +105,20 @@ def main(argv=None) -> int:
     summary = json.loads((out / SUMMARY).read_text())
     timing = json.loads((out / TIMING).read_text())
     ts = timing["summary"]
-    warm_points = []
+    warm_points, by_mesh = [], {"sweep mesh": [], "refined": []}
     for block in [timing["base"]] + list(timing.get("spine", {}).values()) + list(timing["rows"].values()):
         for t in block.get("points", {}).values():
             att = t.get("attempts", [])
             if att and att[0].get("kind") == "warm" and "total_s" in t:
                 warm_points.append(t["total_s"])
+                by_mesh["refined" if "refine_s" in t else "sweep mesh"].append(t["total_s"])
     warm_points.sort()
     med_point = warm_points[len(warm_points) // 2] if warm_points else float("nan")
+
+    def median(v):
+        v = sorted(v)
+        return v[len(v) // 2] if v else float("nan")
+
     grid_total = times["base_s"] + times["rows_s"] + times["gather_s"]
     g = summary["grid"]
     print(
@@ -140,6 +146,11 @@ def main(argv=None) -> int:
     print(f"  median warm start     {ts['median_warm_solve_s']:7.3f} s   (IPOPT, {ts['warm_solves']} warm solves)")
     print(
         f"  median warm point     {med_point:7.3f} s   (warm start + verification + figures of merit; target ≤ 0.35 s)"
+    )
+    print(
+        "    of which "
+        + "; ".join(f"{k}: {len(v)} points, median {median(v):.3f} s" for k, v in by_mesh.items())
+        + " (refined: the re-solves and verifications of the mesh refinement added)"
     )
     print(
         f"  median cold start     {(ts['median_cold_solve_s'] or float('nan')):7.3f} s   ({ts['cold_solves']} cold solves)"
