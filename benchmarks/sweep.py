@@ -112,12 +112,12 @@ def main(argv=None) -> int:
             if att and att[0].get("kind") == "warm" and "total_s" in t:
                 warm_points.append(t["total_s"])
                 by_mesh["refined" if "refine_s" in t else "sweep mesh"].append(t["total_s"])
-    warm_points.sort()
-    med_point = warm_points[len(warm_points) // 2] if warm_points else float("nan")
 
-    def median(v):
+    def median(v):  # the upper middle value (a point that was measured)
         v = sorted(v)
         return v[len(v) // 2] if v else float("nan")
+
+    med_point = median(warm_points)
 
     grid_total = times["base_s"] + times["rows_s"] + times["gather_s"]
     g = summary["grid"]

@@ -336,12 +336,21 @@ def test_a_failed_start_from_carried_multipliers_falls_back_to_the_primal_point(
     zero = replace(coarse, lam_x=0 * coarse.lam_x, lam_g=0 * coarse.lam_g)
     reference = tr.solve([INERTIA], zero, warm_primal=True)
     assert reference.success
-    solver = tr._solver
+    solver, run = tr._solver, tr._run
     monkeypatch.setattr(tr, "_solver", lambda warm, max_iter=None: solver(warm, 1 if warm == "refine" else max_iter))
+    times = []
+
+    def timed_run(*args, **kwargs):
+        out = run(*args, **kwargs)
+        times.append(out.solve_time)
+        return out
+
+    monkeypatch.setattr(tr, "_run", timed_run)
     sol = tr.solve([INERTIA], coarse, warm_primal=True)
     assert sol.success and sol.warm_started
     assert sol.objective == reference.objective
-    assert sol.iterations == reference.iterations + 1 and sol.solve_time > reference.solve_time
+    # (times compared with each other only within this solve: wall times vary with the load)
+    assert sol.iterations == reference.iterations + 1 and len(times) == 2 and sol.solve_time == sum(times)
 
 
 def test_the_kept_interval_reintegration_follows_the_solution_values():

@@ -545,11 +545,10 @@ class Collocation:
         lam_x = sol.lam_x[nx : nx + n_old * nv].reshape(n_old, nv) / (f_old * w_old)[:, None]
         final_state = sol.lam_x[nx + (n_old - 1) * nv : nx + (n_old - 1) * nv + nx].copy()
         lam_x[-1, :nx] = 0.0  # the final state's bounds: a point value, not a density (copied below)
-        # this mesh's points in sol's intervals (a point on a breakpoint belongs to the interval it ends)
-        s_new = (mesh.breakpoints[:-1, None] + mesh.tau[None, :] * np.asarray(mesh.fractions)[:, None]).ravel()
-        b_old = old.breakpoints
-        k = np.clip(np.searchsorted(b_old, s_new - 1e-12, side="right") - 1, 0, old.n_intervals - 1)
-        local = (s_new - b_old[k]) / np.asarray(old.fractions)[k]
+        # this mesh's collocation points in sol's intervals, located as guess_from locates the
+        # controls (a point on a breakpoint belongs to the interval it ends)
+        s_new = mesh.node_positions()[1:]
+        k, local = sol._locate((s_new - 1e-12) * sol.tf)
         G = np.zeros((s_new.size, m))
         X = np.zeros((s_new.size, nv))
         for kk in np.unique(k):

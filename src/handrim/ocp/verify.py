@@ -217,7 +217,7 @@ class Verifier:
             self.integrator = self.bdf
         self.fallbacks = 0  # calls of the last verify() repeated with BDF
         self._maps: dict[tuple[str, int], ca.Function] = {}
-        self._last_interval: tuple | None = None  # (solution key, interval re-integration, fallbacks)
+        self._last_interval: tuple | None = None  # (integrator, solution key, re-integration, fallbacks)
         self._fun = fun
         self.groups = ocp.verification.groups
 
@@ -244,16 +244,16 @@ class Verifier:
 
     def _per_interval(self, sol: OCPSolution):
         # the mesh refinement asks for the interval deviations of a solution and then verifies the
-        # same solution: the last result is kept, keyed by what it depends on (the solution's values,
-        # not its identity, and the integrator)
-        key = (id(self.integrator), sol.mesh, sol.tf, sol.p.tobytes(), sol.X.tobytes(), sol.U.tobytes())
-        if self._last_interval is not None and self._last_interval[0] == key:
-            _key, out, fallbacks, _integrator = self._last_interval
-            self.fallbacks += fallbacks  # counted as if integrated again
-            return out
+        # same solution: the last result is kept for the integrator that made it, keyed by what it
+        # depends on (the solution's values, not its identity)
+        key = (sol.mesh, sol.tf, sol.p.tobytes(), sol.X.tobytes(), sol.U.tobytes())
+        last = self._last_interval
+        if last is not None and last[0] is self.integrator and last[1] == key:
+            self.fallbacks += last[3]  # counted as if integrated again
+            return last[2]
         before = self.fallbacks
         out = self._reintegrate_intervals(sol)
-        self._last_interval = (key, out, self.fallbacks - before, self.integrator)  # (holds the id)
+        self._last_interval = (self.integrator, key, out, self.fallbacks - before)
         return out
 
     def _reintegrate_intervals(self, sol: OCPSolution):

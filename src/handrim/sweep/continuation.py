@@ -408,8 +408,7 @@ class SeatSweep:
         """Refine the mesh from ``sol`` as the predictive stage does
         (:func:`handrim.predictive.solve.refine_solution`, cold-start iteration limit)."""
         t0 = time.perf_counter()
-        if not np.array_equal(sol.p, p):
-            sol = replace(sol, p=p)
+        sol = replace(sol, p=p)
         cur, rep, _how = refine_solution(
             self.pb, self.pb.settings, self.verifier, sol, self.cold_options, transcription=self.transcription(sol.mesh)
         )
@@ -455,12 +454,11 @@ class SeatSweep:
 
     def _solve_point(self, rec, p, sources, multistart, prior, timing, t_start) -> PointResult:
         attempts: list[Attempt] = []
-        if prior is None and sources:
-            name, src = sources[0]
+        name, src = sources[0] if sources else (None, None)
+        if prior is None and src is not None:
             attempts.append(self.warm(p, src, f"warm:{name}"))
         warm_converged = any(a.solution is not None and a.solution.success for a in attempts)
         n_steps = self.settings.warm_substeps
-        name, src = sources[0] if sources else (None, None)
         # halve the step before going cold (not when the source is at this very parameter, e.g. the
         # sensitivity's re-solve of a seat from its own solution: step 1 would repeat the failure)
         if attempts and not warm_converged and n_steps > 1 and not np.array_equal(src.p, p):
