@@ -199,7 +199,7 @@ def test_accept_hook_tightens_until_the_whole_solution_passes():
     assert result.converged, result.reason
     assert len(calls) >= 2 and calls[-1] <= 1e-8 < calls[0]
     assert result.tolerance < 1e-5
-    assert any("tolerance divided" in r.note for r in result.history)
+    assert any("whole-solution check failed: tolerance = this round's error" in r.note for r in result.history)
 
 
 def test_failure_is_a_value():

@@ -560,6 +560,14 @@ properties:
             type: number
             exclusiveMinimum: 0
             default: 1.0e-8
+          refine_ipopt:
+            description: >-
+              Further IPOPT options of the re-solve after a mesh refinement only, on top of warm_ipopt
+              (e.g. to undo there a warm-start option that suits seat changes but not a start that is
+              already optimal up to the change of discretisation; see sweep.solver).
+            type: object
+            default: {}
+            additionalProperties: true
           barrier_tol_factor:
             description: IPOPT's barrier subproblem tolerance factor (IPOPT default 10); 100 = looser barrier subproblems, fewer iterations per barrier update.
             type: number
@@ -1174,7 +1182,14 @@ properties:
           predictive.solver, whose jit setting the sweep therefore shares). Keys as in predictive.solver;
           why these values: docs/method.md §8.2.1.
         type: object
-        default: {mu_strategy: monotone, warm_mu_strategy: monotone, warm_mu_init: 1.0e-3, warm_bound_push: 1.0e-3, barrier_tol_factor: 100}
+        default:
+          mu_strategy: monotone
+          warm_mu_strategy: adaptive
+          warm_mu_init: 1.0e-3
+          warm_bound_push: 1.0e-3
+          barrier_tol_factor: 100
+          warm_ipopt: {mumps_pivot_order: 6, mumps_scaling: 0, mumps_permuting_scaling: 0, mehrotra_algorithm: "yes"}
+          refine_ipopt: {mehrotra_algorithm: "no", mu_strategy: monotone}
         additionalProperties: true
       warm_max_iter:
         description: >-

@@ -200,7 +200,7 @@ class SeatExplorer:
             else:
                 base_reason = "; ".join(rep.reasons)
                 t2 = time.perf_counter()
-                final, rep2, how = self._refine(sol)
+                final, rep2, how = self._refine(sol, rep)
                 timing["refine_s"] = time.perf_counter() - t2
                 if rep2 is not None and rep2.verified:
                     status = "solved"
@@ -223,8 +223,8 @@ class SeatExplorer:
     def verify(self, sol: OCPSolution):
         return self.base.verifier.verify(sol, verification_tolerances(self.settings))
 
-    def _refine(self, sol: OCPSolution):
-        """Refine the mesh from ``sol`` by the predictive stage's rule
+    def _refine(self, sol: OCPSolution, report=None):
+        """Refine the mesh from ``sol`` (verified as ``report``) by the predictive stage's rule
         (:func:`handrim.predictive.solve.refine_solution`); returns ``(solution, verification or
         None, how it ended)``."""
         solver = SolverOptions.from_dict(self.settings.solver)
@@ -235,6 +235,7 @@ class SeatExplorer:
             sol,
             solver,
             transcription=self.base.transcription if sol.mesh == self.base.solution.mesh else None,
+            report=report,
         )
 
     def _answer(

@@ -99,6 +99,7 @@ class SolverOptions:
     #: the discretisation change); otherwise as a warm solve
     refine_mu_init: float | None = None
     refine_bound_push: float | None = None
+    refine_ipopt: dict[str, Any] = field(default_factory=dict)  # on top of warm_ipopt, for that re-solve only
     #: JIT compilation of the per-interval functions: "auto" (when a C compiler is found), "true",
     #: "false"/None (see handrim.ocp.jit; results are identical either way); the library cache folder
     jit: str | bool | None = None
@@ -154,6 +155,8 @@ class SolverOptions:
         o.update(self.extra)
         if warm:
             o.update(self.warm_ipopt or {})
+        if warm == "refine":
+            o.update(self.refine_ipopt or {})
         return o
 
 

@@ -144,6 +144,49 @@ class MeshRound:
         return d
 
 
+@dataclass(frozen=True)
+class SplitRequest:
+    """An ``accept`` hook's answer that names the intervals to cut (``parts[k]`` pieces each, 1 =
+    keep) instead of tightening the tolerance (see :func:`refine`)."""
+
+    parts: np.ndarray
+    note: str = ""
+
+
+def targeted_split_counts(
+    shares: np.ndarray, target: float, degree: int, max_split: int = 4, already: np.ndarray | None = None
+) -> np.ndarray:
+    """The fewest further cuts so that the shares of an error sum to at most ``target``.
+
+    ``shares[k]`` is interval ``k``'s share of a whole-solution error (e.g.
+    :func:`handrim.ocp.verify.horizon_error_contributions`); ``already[k]``: the pieces the interval
+    is cut into anyway (e.g. by the tolerance rule, :func:`split_counts`; default 1). Cutting an
+    interval into ``p`` pieces is taken to divide its share by ``p ** (degree + 1)`` (the
+    stage-point error order; the interval-end error of Radau collocation falls faster, as
+    ``h ** (2·degree − 1)``). The largest remaining shares are cut first, each into the fewest
+    pieces (2 … ``max_split``) that bring it to at most ``target`` / (2 × the number cut). Returns
+    the pieces per interval (at least ``already``); ``already`` itself when the shares then sum to
+    at most ``target``, or when they are not finite (nothing to aim at).
+    """
+    shares = np.asarray(shares, dtype=float)
+    parts = np.ones(shares.size, dtype=int) if already is None else np.asarray(already, dtype=int).copy()
+    if shares.size == 0 or not np.all(np.isfinite(shares)):
+        return parts
+    left = shares / parts.astype(float) ** (degree + 1)
+    total = left.sum()
+    if total <= target:
+        return parts
+    order = np.argsort(-left, kind="stable")
+    for n in range(1, shares.size + 1):
+        cut = order[:n]
+        if total - left[cut].sum() * (1.0 - 2.0 ** -(degree + 1)) <= target:
+            break
+    per_cut = target / (2.0 * n)
+    want = np.ceil(parts[cut] * (left[cut] / per_cut) ** (1.0 / (degree + 1)))
+    parts[cut] = np.clip(want, 2 * parts[cut], max(max_split, 2)).astype(int)
+    return parts
+
+
 @dataclass
 class RefinementResult:
     solution: object  # OCPSolution of the last round
@@ -165,8 +208,9 @@ def refine(
     max_rounds: int,
     max_split: int = 4,
     first_solve: Callable[[object, object, object], object] | None = None,
-    accept: Callable[[object], float | None] | None = None,
+    accept: Callable[[object], float | SplitRequest | None] | None = None,
     start: tuple[object, object] | None = None,
+    first_split: np.ndarray | None = None,
 ) -> RefinementResult:
     """Solve, estimate per-interval errors, split, re-solve (warm from the previous round).
 
@@ -179,11 +223,17 @@ def refine(
     Once every interval's error is at most ``tol``, ``accept(solution)`` (if given) judges the
     solution as a whole — e.g. by a whole-horizon re-integration, whose error the local
     estimate does not bound: it returns ``None`` to accept, or a factor ``f > 1``; the tolerance
-    is then divided by ``f`` and refinement goes on. Stops when accepted (converged), when a solve
-    fails, or when ``max_rounds``/``max_intervals`` is reached (not converged; reason said).
-    ``start = (transcription, solution)``: a solution already computed on ``mesh`` (round 1
-    then only estimates its errors).
+    becomes the round's error divided by ``f`` and refinement goes on — or a :class:`SplitRequest`: those intervals
+    are cut as well (the tolerance unchanged) and refinement goes on. Stops when accepted
+    (converged), when a solve fails, or when ``max_rounds``/``max_intervals`` is reached (not
+    converged; reason said). ``start = (transcription, solution)``: a solution already computed on
+    ``mesh`` (round 1 then only estimates its errors); ``first_split``: pieces per interval already
+    asked for that solution by a whole-solution check the caller made (``accept`` is then not
+    called in round 1; a request that cuts nothing is ignored). A request that would exceed
+    ``max_intervals`` is dropped (the tolerance split alone is made).
     """
+    if first_split is not None and np.shape(first_split) != (mesh.n_intervals,):
+        raise ValueError(f"first_split has {np.size(first_split)} entries for a mesh of {mesh.n_intervals} intervals")
     history: list[MeshRound] = []
     solution = transcription = None
     reason = ""
@@ -207,13 +257,23 @@ def refine(
         max_err = float(np.max(errors)) if errors is not None else None
         round_tol = tol
         note = ""
-        if max_err is not None and max_err <= tol and accept is not None:
+        request = None
+        if rnd == 1 and start is not None and first_split is not None and np.any(np.asarray(first_split) > 1):
+            request = np.asarray(first_split, dtype=int)
+            note = f"whole-solution check of the start: {int(np.sum(request > 1))} interval(s) cut"
+        elif max_err is not None and max_err <= tol and accept is not None:
             factor = accept(solution)
-            if factor is not None:
+            if isinstance(factor, SplitRequest):
+                request, note = np.asarray(factor.parts, dtype=int), factor.note
+                if request.shape != (mesh.n_intervals,) or not np.any(request > 1):
+                    raise ValueError("accept() returned a SplitRequest that cuts no interval of this mesh")
+            elif factor is not None:
                 if not factor > 1:
                     raise ValueError("accept() must return None or a tightening factor > 1")
-                tol = tol / float(factor)
-                note = f"whole-solution check failed: tolerance divided by {factor:.3g}"
+                # relative to the error reached (not the tolerance it met), so that the next round
+                # always refines: a solution that failed the check is never declared converged
+                tol = min(tol, max_err) / float(factor)
+                note = f"whole-solution check failed: tolerance = this round's error / {factor:.3g}"
         err_time = time.perf_counter() - t1
         n_bad = int(np.sum(~(errors <= round_tol))) if errors is not None else None
         history.append(
@@ -238,14 +298,20 @@ def refine(
         if not solution.success:
             reason = f"NLP solve failed in mesh round {rnd}: {solution.reason}"
             break
-        if max_err is not None and max_err <= tol:
+        if max_err is not None and max_err <= tol and request is None:
             converged = True
             reason = f"mesh error {max_err:.2e} <= tolerance {tol:.2e} after {rnd} round(s)"
             break
         if rnd == max_rounds:
-            reason = f"mesh round budget ({max_rounds}) spent; error {max_err:.2e} > tolerance {tol:.2e}"
+            reason = f"mesh round budget ({max_rounds}) spent; " + (
+                f"error {max_err:.2e} > tolerance {tol:.2e}" if max_err > tol else "the whole-solution check failed"
+            )
             break
         parts = split_counts(errors, tol, mesh.degree, max_intervals, max_split)
+        if request is not None:
+            wanted = np.maximum(parts, request)
+            if int(wanted.sum()) <= max_intervals:
+                parts = wanted
         if np.all(parts == 1):
             reason = f"mesh interval budget ({max_intervals}) reached; error {max_err:.2e} > tolerance {tol:.2e}"
             break

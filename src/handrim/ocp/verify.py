@@ -317,6 +317,28 @@ class Verifier:
         phi = np.array(f.map(X.shape[1])(X, np.tile(p[:, None], (1, X.shape[1]))))
         return float(np.max(np.abs(phi))) if phi.size else 0.0
 
+    def horizon_contributions(
+        self, sol: OCPSolution, report: VerificationReport, tolerances: Mapping[str, float]
+    ) -> np.ndarray:
+        """Each interval's share of ``report``'s whole-horizon deviation of ``sol``, in multiples of
+        the horizon tolerances (``horizon_<group>_deviation_<unit>`` in ``tolerances``; see
+        :func:`horizon_error_contributions`). The per-interval re-integration is the kept one."""
+        scale = np.full(self.ocp.nx, np.inf)
+        for g, (idx, unit) in self.groups.items():
+            tol = tolerances.get(f"horizon_{g}_deviation_{unit}")
+            if tol is not None:
+                scale[list(idx)] = float(tol)
+        d, n = self.degree, sol.mesh.n_intervals
+        ends = np.arange(n) * d + d - 1
+        x_end = sol.X[:, 1:][:, ends]
+        XF_int = self._per_interval(sol)[1]
+        XF_hor = report.horizon_states[:, 1:]
+        local = (XF_int[:, ends] - x_end) / scale[:, None]
+        horizon = (XF_hor[:, ends] - x_end) / scale[:, None]
+        if not (np.all(np.isfinite(local)) and np.all(np.isfinite(horizon))):
+            return np.full(n, np.inf)
+        return horizon_error_contributions(local, horizon)
+
     # -- the verdict -------------------------------------------------------------------------
     def verify(self, sol: OCPSolution, tolerances: Mapping[str, float]) -> VerificationReport:
         """Re-integrate ``sol`` and check every quantity named in ``tolerances`` (plus the solver
@@ -386,6 +408,45 @@ class Verifier:
             time_s=time.perf_counter() - t0,
             extra=extra,
         )
+
+
+def horizon_error_contributions(local: np.ndarray, horizon: np.ndarray) -> np.ndarray:
+    """Each interval's share of the whole-horizon deviation, from the two re-integrations.
+
+    ``local[:, k]`` and ``horizon[:, k]`` are the deviations from the collocation state at the end
+    of interval ``k`` of the per-interval re-integration (which starts from the collocation state,
+    so it is interval ``k``'s own error δ_k) and of the whole-horizon one (e_k), each component
+    divided by its horizon tolerance (a component without one: 0).
+
+    To first order e_k = Φ_k e_{k−1} + δ_k. The growth of the carried error, a_k = ‖e_k − δ_k‖ /
+    ‖e_{k−1}‖ (max norm; 1 where e_{k−1} = 0), stands in for the transition matrix Φ_k along the
+    error the re-integration actually carries, so δ_k reaches the end of interval m ≥ k as
+    ‖δ_k‖ Π_{j=k+1..m} a_j. Returns c_k = ‖δ_k‖ · max_{m≥k} Π_{j=k+1..m} a_j, in multiples of the
+    horizon tolerance, scaled so that the predicted worst deviation, max_m Σ_{k≤m} ‖δ_k‖ Π a_j,
+    equals the measured max_k ‖e_k‖ (the triangle inequality overstates it: errors partly cancel).
+    """
+    local = np.asarray(local, float)
+    horizon = np.asarray(horizon, float)
+    n = local.shape[1]
+    if n == 0:
+        return np.zeros(0)
+    own = np.abs(local).max(axis=0)  # ‖δ_k‖
+    size = np.abs(horizon).max(axis=0)  # ‖e_k‖
+    carried = np.abs(horizon[:, 1:] - local[:, 1:]).max(axis=0)  # ‖e_k − δ_k‖, k ≥ 1
+    growth = np.ones(n)
+    before = size[:-1]
+    growth[1:] = np.where(before > 0, carried / np.where(before > 0, before, 1.0), 1.0)
+    log_gain = np.cumsum(np.log(np.maximum(growth, 1e-300)))  # log Π_{j≤m} a_j
+    # max over m ≥ k of Π_{j=k+1..m} a_j = exp(max_{m≥k} log_gain_m − log_gain_k)
+    reach = np.exp(np.maximum.accumulate(log_gain[::-1])[::-1] - log_gain)
+    share = own * reach
+    predicted = np.zeros(n)  # Σ_{k≤m} ‖δ_k‖ Π_{j=k+1..m} a_j, by the recursion P_m = a_m P_{m−1} + ‖δ_m‖
+    acc = 0.0
+    for m in range(n):
+        acc = growth[m] * acc + own[m]
+        predicted[m] = acc
+    worst = float(predicted.max())
+    return share * (float(size.max()) / worst) if worst > 0 else share
 
 
 def normalised_interval_errors(deviations: Mapping[str, np.ndarray], tolerances: Mapping[str, float]) -> np.ndarray:

@@ -40,6 +40,7 @@ import numpy as np
 from handrim.errors import MissingInputError
 from handrim.ocp import Collocation, Mesh, RefinementResult, SolverOptions, Verifier, jit, refine
 from handrim.ocp.collocation import OCPSolution, solver_outcome
+from handrim.ocp.mesh import SplitRequest, split_counts, targeted_split_counts
 from handrim.ocp.verify import VerificationReport, normalised_interval_errors
 from handrim.predictive.inputs import ReferencePush
 from handrim.predictive.problem import InfeasibleScenario, P, ProblemInputs, PushProblem
@@ -111,8 +112,10 @@ def mesh_tolerances(settings: ScenarioSettings) -> dict[str, float]:
 
 
 class HorizonAcceptance:
-    """``accept`` hook of the mesh refinement: full verification of a locally converged mesh;
-    a tightening factor when a deviation check fails (see the module docstring)."""
+    """``accept`` hook of the mesh refinement: full verification of a locally converged mesh (see
+    the module docstring). When only whole-horizon checks fail, the intervals whose errors the
+    re-integration carries into the failing deviation are cut (:meth:`horizon_split`, at most
+    ``max_targeted`` times); otherwise, and after that, a tightening factor."""
 
     #: checks that a finer mesh can fix
     REFINABLE = (
@@ -121,23 +124,58 @@ class HorizonAcceptance:
         "horizon_speed_deviation_rad_s",
         "objective_quadrature_rel",
     )
+    #: the whole-horizon checks, which a targeted split addresses
+    HORIZON = ("horizon_angle_deviation_rad", "horizon_speed_deviation_rad_s")
 
-    def __init__(self, verifier: Verifier, tolerances: dict[str, float]):
+    def __init__(
+        self,
+        verifier: Verifier,
+        tolerances: dict[str, float],
+        max_split: int = 4,
+        target: float = 0.5,
+        max_targeted: int = 2,
+    ):
         self.verifier = verifier
         self.tolerances = tolerances
+        self.max_split = max_split
+        self.target = target
+        self.max_targeted = max_targeted
+        self.targeted = 0  # targeted splits made so far
         self.last: tuple[OCPSolution, VerificationReport] | None = None
 
-    def __call__(self, sol: OCPSolution) -> float | None:
+    def __call__(self, sol: OCPSolution) -> float | SplitRequest | None:
         rep = self.verifier.verify(sol, self.tolerances)
         self.last = (sol, rep)
-        ratios = [
-            c.value / c.tolerance
+        failing = [
+            c
             for c in rep.checks
             if not c.passed and c.name in self.REFINABLE and isinstance(c.value, float) and math.isfinite(c.value)
         ]
-        if rep.verified or not ratios:
+        if rep.verified or not failing:
             return None
-        return float(min(max(max(ratios) ** 2, 4.0), 100.0))
+        if all(c.name in self.HORIZON for c in failing) and self.targeted < self.max_targeted:
+            request = self.horizon_split(sol, rep)
+            if request is not None:
+                self.targeted += 1
+                return request
+        ratio = max(c.value / c.tolerance for c in failing)
+        return float(min(max(ratio**2, 4.0), 100.0))
+
+    def horizon_split(
+        self, sol: OCPSolution, rep: VerificationReport, already: np.ndarray | None = None
+    ) -> SplitRequest | None:
+        """The intervals to cut so that the failing whole-horizon deviations of ``rep`` fall to
+        ``target`` × their tolerance (:func:`handrim.ocp.verify.horizon_error_contributions`,
+        :func:`handrim.ocp.mesh.targeted_split_counts`; ``already``: the pieces the tolerance rule
+        cuts anyway); ``None`` when no horizon check failed or nothing more is to be cut."""
+        if all(rep.check(n).passed for n in self.HORIZON if n in self.tolerances):
+            return None
+        shares = self.verifier.horizon_contributions(sol, rep, self.tolerances)
+        parts = targeted_split_counts(shares, self.target, sol.mesh.degree, self.max_split, already)
+        if not np.any(parts > (1 if already is None else already)):
+            return None
+        n = int(np.sum(parts > 1))
+        return SplitRequest(parts, f"whole-horizon check failed: {n} interval(s) cut where its error starts")
 
     def report_for(self, sol: OCPSolution) -> VerificationReport:
         """The report of ``sol`` (reused when the hook verified exactly this solution)."""
@@ -153,15 +191,23 @@ def refine_solution(
     sol: OCPSolution,
     options: SolverOptions,
     transcription: Collocation | None = None,
+    report: VerificationReport | None = None,
 ) -> tuple[OCPSolution, VerificationReport | None, str]:
     """Refine the mesh from a converged solution (warm primal at every round) as
     :func:`solve_scenario` does: split until every interval meets the mesh tolerances (angles and
     speeds), verify, tighten the tolerances while a deviation check fails; within the mesh budget
     of ``settings``. Returns ``(solution, its verification or None when a re-solve failed, how it
-    ended)``. Used where a seat re-solved on a coarser mesh did not verify (sweep, explorer)."""
+    ended)``. Used where a seat re-solved on a coarser mesh did not verify (sweep, explorer);
+    ``report``: that verification of ``sol``, whose failing whole-horizon checks then already
+    choose intervals to cut in the first round."""
     mesh_cfg = settings.mesh
-    accept = HorizonAcceptance(verifier, verification_tolerances(settings))
+    max_intervals, max_split = int(mesh_cfg["max_intervals"]), int(mesh_cfg["max_split"])
+    accept = HorizonAcceptance(verifier, verification_tolerances(settings), max_split=max_split)
     errors = interval_error_estimate(verifier, settings)
+    request = None
+    if report is not None and transcription is not None:  # the tolerance rule's cuts count as made
+        local = split_counts(errors(sol), 1.0, sol.mesh.degree, max_intervals, max_split)
+        request = accept.horizon_split(sol, report, local)
     ref = refine(
         lambda mesh: Collocation(pb.ocp, mesh, options),
         sol.mesh,
@@ -169,12 +215,13 @@ def refine_solution(
         sol,
         errors,
         tol=1.0,
-        max_intervals=int(mesh_cfg["max_intervals"]),
+        max_intervals=max_intervals,
         max_rounds=int(mesh_cfg["max_rounds"]),
-        max_split=int(mesh_cfg["max_split"]),
+        max_split=max_split,
         first_solve=lambda tr, p, guess: tr.solve(p, guess, warm_primal=True),
         accept=accept,
         start=(transcription, sol) if transcription is not None else None,
+        first_split=request.parts if request is not None else None,
     )
     if not ref.solution.success:
         return sol, None, ref.reason
@@ -246,7 +293,7 @@ def solve_scenario(
     tolerances = verification_tolerances(settings)
     verifier = make_verifier(pb, settings)
     result.verifier = verifier
-    acceptance = HorizonAcceptance(verifier, tolerances)
+    acceptance = HorizonAcceptance(verifier, tolerances, max_split=int(mesh_cfg["max_split"]))
     t1 = time.perf_counter()
     jit_before = jit.STATS.compile_s
     factors = (

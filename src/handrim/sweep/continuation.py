@@ -404,13 +404,21 @@ class SeatSweep:
         sol = stabilised_cold_solve(self.tr, p, guess, [], max_iter=self.settings.cold_max_iter)
         return self._finish(start, sol, {"kind": "cold"})
 
-    def refine(self, p: np.ndarray, sol: OCPSolution) -> tuple[OCPSolution, VerificationReport | None, float]:
-        """Refine the mesh from ``sol`` as the predictive stage does
-        (:func:`handrim.predictive.solve.refine_solution`, cold-start iteration limit)."""
+    def refine(
+        self, p: np.ndarray, sol: OCPSolution, report: VerificationReport | None = None
+    ) -> tuple[OCPSolution, VerificationReport | None, float]:
+        """Refine the mesh from ``sol`` (verified as ``report``, if given) as the predictive stage
+        does (:func:`handrim.predictive.solve.refine_solution`, cold-start iteration limit)."""
         t0 = time.perf_counter()
         sol = replace(sol, p=p)
         cur, rep, _how = refine_solution(
-            self.pb, self.pb.settings, self.verifier, sol, self.cold_options, transcription=self.transcription(sol.mesh)
+            self.pb,
+            self.pb.settings,
+            self.verifier,
+            sol,
+            self.cold_options,
+            transcription=self.transcription(sol.mesh),
+            report=report,
         )
         if rep is None:  # a re-solve failed: report that solve
             return cur, None, time.perf_counter() - t0
@@ -516,7 +524,7 @@ class SeatSweep:
         refined = False
         status, reason = "failed", (attempts[0].reason if attempts else "no start available")
         if lower_unverified and self.settings.refine_unverified:
-            sol_r, rep_r, t_ref = self.refine(p, best_conv.solution)
+            sol_r, rep_r, t_ref = self.refine(p, best_conv.solution, best_conv.verification)
             timing["refine_s"] = t_ref
             on_mesh = f"on the {self.mesh.n_intervals}-interval sweep mesh: {best_conv.reason}"
             if rep_r is not None and rep_r.verified:
