@@ -15,7 +15,12 @@ exactly the functions the Snakemake rules call, on the subject's upstream result
 * the best seat per criterion.
 
     python benchmarks/sweep.py [--config workflow/config.yaml] [--processes 2] [--keep DIR]
-                               [--sensitivity] [--pdf] [--grid 3x3]
+                               [--sensitivity] [--pdf] [--grid 3x3] [--repeat 3]
+
+``--repeat N`` runs the grid N times (the machine is shared: wall times vary by 20–40 % between
+runs) and adds a table of each run's headline figures and their minimum, the least disturbed
+run; the detailed report is the last run's. The IPOPT iterations and mesh intervals summed over
+the grid do not depend on the machine's load and are printed too.
 
 JIT (``predictive.solver.jit``, which the sweep shares; override with ``--jit``): the base
 scenario's per-interval functions are compiled (or loaded from the cache, ``--jit-cache``; an
@@ -43,6 +48,8 @@ from pathlib import Path
 
 for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_v, "1")
+
+import pandas as pd  # noqa: E402
 
 from handrim.config import load_config  # noqa: E402
 from handrim.ocp import SolverOptions, jit  # noqa: E402
@@ -80,6 +87,7 @@ def main(argv=None) -> int:
     ap.add_argument("--grid", default=None, help="NxM: a reduced grid around the base seat (2 cm steps)")
     ap.add_argument("--jit", choices=["auto", "true", "false"], default=None, help="override predictive.solver.jit")
     ap.add_argument("--jit-cache", default=None, help="JIT library folder (an empty one measures a cold cache)")
+    ap.add_argument("--repeat", type=int, default=1, help="run the grid N times; print each run and the minimum")
     args = ap.parse_args(argv)
     config = load_config(args.config)
     if args.jit is not None:
@@ -97,29 +105,40 @@ def main(argv=None) -> int:
         config = copy.deepcopy(config)
         config["sweep"]["x_cm"] = {"start": -2 * (n // 2), "stop": 2 * (n - 1 - n // 2), "step": 2}
         config["sweep"]["y_cm"] = {"start": -2 * (m // 2), "stop": 2 * (m - 1 - m // 2), "step": 2}
-    out = Path(args.keep) if args.keep else Path(tempfile.mkdtemp(prefix="handrim_sweep_"))
+    root = Path(args.keep) if args.keep else Path(tempfile.mkdtemp(prefix="handrim_sweep_"))
     compile_s, compiled = precompile(paths, config)
-    t0 = time.perf_counter()
-    times = run_all(paths, config, subject, out, processes=args.processes, sensitivity=args.sensitivity, pdf=args.pdf)
-    wall = time.perf_counter() - t0
-    summary = json.loads((out / SUMMARY).read_text())
-    timing = json.loads((out / TIMING).read_text())
-    ts = timing["summary"]
-    warm_points, by_mesh = [], {"sweep mesh": [], "refined": []}
-    for block in [timing["base"]] + list(timing.get("spine", {}).values()) + list(timing["rows"].values()):
-        for t in block.get("points", {}).values():
-            att = t.get("attempts", [])
-            if att and att[0].get("kind") == "warm" and "total_s" in t:
-                warm_points.append(t["total_s"])
-                by_mesh["refined" if "refine_s" in t else "sweep mesh"].append(t["total_s"])
+    runs = []
+    for k in range(max(args.repeat, 1)):
+        out = root / f"run_{k + 1}" if args.repeat > 1 else root
+        t0 = time.perf_counter()
+        times = run_all(
+            paths, config, subject, out, processes=args.processes, sensitivity=args.sensitivity, pdf=args.pdf
+        )
+        wall = time.perf_counter() - t0
+        summary = json.loads((out / SUMMARY).read_text())
+        timing = json.loads((out / TIMING).read_text())
+        ts = timing["summary"]
+        warm_points, by_mesh = [], {"sweep mesh": [], "refined": []}
+        for block in [timing["base"]] + list(timing.get("spine", {}).values()) + list(timing["rows"].values()):
+            for t in block.get("points", {}).values():
+                att = t.get("attempts", [])
+                if att and att[0].get("kind") == "warm" and "total_s" in t:
+                    warm_points.append(t["total_s"])
+                    by_mesh["refined" if "refine_s" in t else "sweep mesh"].append(t["total_s"])
+        med_point = median(warm_points)
+        grid_total = times["base_s"] + times["rows_s"] + times["gather_s"]
+        runs.append(
+            (
+                grid_total,
+                ts["median_warm_solve_s"],
+                med_point,
+                median(by_mesh["sweep mesh"]),
+                median(by_mesh["refined"]),
+                ts["median_verify_s"],
+            )
+        )
+    grid = pd.read_csv(out / GRID)
 
-    def median(v):  # the upper middle value (a point that was measured)
-        v = sorted(v)
-        return v[len(v) // 2] if v else float("nan")
-
-    med_point = median(warm_points)
-
-    grid_total = times["base_s"] + times["rows_s"] + times["gather_s"]
     g = summary["grid"]
     print(
         f"sweep of {subject}: {len(g['x_cm'])} x {len(g['y_cm'])} = {g['points']} seats, "
@@ -172,8 +191,28 @@ def main(argv=None) -> int:
         if b["x_cm"] is not None:
             print(f"  best {c:28s} x {b['x_cm']:+5.1f} y {b['y_cm']:+5.1f} cm  {b['value']:.4f}")
     print(f"  Pareto front          {len(summary['pareto_front'])} seat(s)")
-    print(f"  wall time of this script {wall:.1f} s; grid.csv: {out / GRID}")
+    print(
+        f"  IPOPT iterations      {int(grid['iterations'].sum())} over the grid (every start and refinement round); "
+        f"mesh intervals of the accepted solutions {int(grid['mesh_intervals'].sum())} (machine-independent)"
+    )
+    if len(runs) > 1:
+        print(f"  {len(runs)} runs:  grid total  warm start  warm point  sweep mesh   refined  verification")
+        for k, r in enumerate(runs, 1):
+            print(
+                f"    run {k}      {r[0]:7.1f} s   {r[1]:7.3f} s   {r[2]:7.3f} s   {r[3]:7.3f} s {r[4]:7.3f} s   {r[5]:7.3f} s"
+            )
+        lo = [min(col) for col in zip(*runs)]
+        print(
+            f"    minimum    {lo[0]:7.1f} s   {lo[1]:7.3f} s   {lo[2]:7.3f} s   {lo[3]:7.3f} s {lo[4]:7.3f} s   {lo[5]:7.3f} s"
+        )
+    print(f"  wall time of the last run {wall:.1f} s; grid.csv: {out / GRID}")
     return 0
+
+
+def median(v):
+    """The upper middle value (a point that was measured)."""
+    v = sorted(v)
+    return v[len(v) // 2] if v else float("nan")
 
 
 if __name__ == "__main__":

@@ -554,12 +554,12 @@ properties:
               the change of discretisation); other settings as warm solves (measurements: docs/method.md §8.2.1).
             type: number
             exclusiveMinimum: 0
-            default: 1.0e-8
+            default: 1.0e-9
           refine_bound_push:
             description: The warm-start bound pushes (as warm_bound_push) of the re-solve after a mesh refinement.
             type: number
             exclusiveMinimum: 0
-            default: 1.0e-8
+            default: 1.0e-9
           refine_ipopt:
             description: >-
               Further IPOPT options of the re-solve after a mesh refinement only, on top of warm_ipopt
