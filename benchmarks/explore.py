@@ -14,7 +14,9 @@ drags a slider to each seat of a fixed sequence and releases it, timing
   time for the answer: about what it takes on an idle core, whatever the machine's load);
 
 and the start-up (the base scenario's solve, once). Target (issue 15): latency ≤ 1 s for a
-verified seat. Inputs default to the workflow's results (run ``snakemake`` first); the map uses
+verified seat. Where ``results/{subject}/sweep`` matches the explorer's base problem, seats on the
+sweep grid warm-start from the sweep's own solution there (summarised apart from the others); pass
+``-- --no-sweep-starts`` to measure the explorer without them. Inputs default to the workflow's results (run ``snakemake`` first); the map uses
 ``results/{subject}/sweep/grid.csv`` when it exists.
 
     python benchmarks/explore.py [--config workflow/config.yaml] [--subject wcB003] [--screenshot docs/explore.png]
@@ -52,6 +54,14 @@ MOVES = [
     ("seat-dy", -3),
     ("seat-dx", 3),
     ("seat-dy", 0),
+    # off the sweep grid (odd cm): the warm start comes from a neighbouring grid seat or answer
+    ("seat-dx", 5),
+    ("seat-dy", -5),
+    ("seat-dx", -3),
+    ("seat-dy", -7),
+    ("seat-dx", 1),
+    ("seat-dy", -9),
+    ("seat-dx", 3),
     ("seat-dy", 10),
 ]
 
@@ -145,11 +155,21 @@ def main(argv: list[str] | None = None) -> int:
             f"{r['seat']:>16} {r['status']:>10} {r['latency']:8.2f} {r['figures']:8.2f} {fmt(r['solve'])} {fmt(r['verify'])} "
             f"{fmt(r['refine'])} {fmt(r['server'])} {fmt(r['cpu'])}  {r['warm']}"
         )
-    plain = [r for r in rows if r["status"] == "solved" and r["refine"] is None]
-    if plain:
+
+    def own(r):  # a grid seat warm-started from the sweep's solution of that very seat
+        return f"the sweep's seat {r['seat']}" in r["warm"]
+
+    print()
+    for what, group in (
+        ("grid seats re-solved from the sweep's own solution there", [r for r in rows if own(r)]),
+        ("other seats", [r for r in rows if not own(r)]),
+    ):
+        plain = [r for r in group if r["status"] == "solved" and r["refine"] is None]
+        if not plain:
+            continue
         lat = [r["latency"] for r in plain]
         print(
-            f"\nverified seats without refinement ({len(plain)}): latency median {statistics.median(lat):.2f} s "
+            f"{what}, verified without refinement ({len(plain)}): latency median {statistics.median(lat):.2f} s "
             f"(min {min(lat):.2f}, max {max(lat):.2f}); target ≤ {TARGET_S:.1f} s; "
             f"{sum(x <= TARGET_S for x in lat)} of {len(lat)} within it. Server median: solve "
             f"{statistics.median(r['solve'] for r in plain):.2f} s, verification "

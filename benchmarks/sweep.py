@@ -19,8 +19,9 @@ exactly the functions the Snakemake rules call, on the subject's upstream result
 
 ``--repeat N`` runs the grid N times (the machine is shared: wall times vary by 20–40 % between
 runs) and adds a table of each run's headline figures and their minimum, the least disturbed
-run; the detailed report is the last run's. The IPOPT iterations and mesh intervals summed over
-the grid do not depend on the machine's load and are printed too.
+run; the detailed report is the last run's. The IPOPT iterations of the accepted starts and the
+mesh intervals of the accepted solutions, summed over the grid, do not depend on the machine's
+load and are printed too.
 
 JIT (``predictive.solver.jit``, which the sweep shares; override with ``--jit``): the base
 scenario's per-interval functions are compiled (or loaded from the cache, ``--jit-cache``; an
@@ -192,7 +193,7 @@ def main(argv=None) -> int:
             print(f"  best {c:28s} x {b['x_cm']:+5.1f} y {b['y_cm']:+5.1f} cm  {b['value']:.4f}")
     print(f"  Pareto front          {len(summary['pareto_front'])} seat(s)")
     print(
-        f"  IPOPT iterations      {int(grid['iterations'].sum())} over the grid (every start and refinement round); "
+        f"  IPOPT iterations      {int(grid['iterations'].sum())} in the accepted starts (grid.csv `iterations`); "
         f"mesh intervals of the accepted solutions {int(grid['mesh_intervals'].sum())} (machine-independent)"
     )
     if len(runs) > 1:

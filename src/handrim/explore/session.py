@@ -8,9 +8,13 @@ An answer at another seat (:meth:`SeatExplorer.at_seat`) is then
 1. **reach**: a seat from which the arm cannot reach the rim at the start of the arc, or at its
    end for any torso angle, is ``infeasible`` with the reason — no solve;
 2. **warm re-solve** of the same NLP at that seat (:func:`handrim.predictive.solve.resolve_at_seat`),
-   from the nearest seat answered so far (primal and dual values on the base mesh; the base seat
-   to begin with), then the independent CVODES verification of the predictive stage. If the warm
-   start from a neighbour does not converge, it is retried from the base solution;
+   from the nearest seat answered so far or solved by the sweep (primal and dual values, on that
+   solution's mesh; the base seat to begin with), then the independent CVODES verification of the
+   predictive stage. The sweep's solutions (``warm_library``, :func:`load_warm_library`: its
+   verified seats on their final meshes, when its base mesh and time weight are this explorer's)
+   put a start within half a grid step of any seat in the grid; the answer is still this
+   explorer's own solve and verification. If the warm start does not converge, it is retried
+   from the base solution;
 3. **mesh refinement** when the solution converges but does not verify on the base mesh (the
    mesh was refined for the base seat): the predictive stage's refinement
    (:func:`handrim.predictive.solve.refine_solution`: split until the mesh tolerances are met,
@@ -34,11 +38,11 @@ from typing import Any
 
 import pandas as pd
 
-from handrim.ocp import SolverOptions
+from handrim.ocp import Collocation, SolverOptions
 from handrim.ocp.collocation import OCPSolution
 from handrim.predictive import outputs
 from handrim.predictive.inputs import ReferencePush
-from handrim.predictive.problem import ProblemInputs
+from handrim.predictive.problem import P, ProblemInputs
 from handrim.predictive.settings import ScenarioSettings, seat_offset_m
 from handrim.predictive.solve import (
     ScenarioResult,
@@ -75,7 +79,8 @@ class SeatAnswer:
     warm_from: str = ""
     trajectory: pd.DataFrame | None = None
     timing: dict[str, float] = field(default_factory=dict)
-    source: OCPSolution | None = field(default=None, repr=False)  # on the base mesh: warm source
+    source: OCPSolution | None = field(default=None, repr=False)  # the warm source for later seats
+    final: OCPSolution | None = field(default=None, repr=False)  # the solution the numbers are of
 
     @property
     def verified(self) -> bool:
@@ -110,6 +115,7 @@ class SeatExplorer:
         settings: ScenarioSettings,
         reference: ReferencePush | None = None,
         subject: str = "",
+        warm_library: dict[tuple[float, float], OCPSolution] | None = None,
     ):
         t0 = time.perf_counter()
         if settings.kind != "max_effort":
@@ -135,6 +141,9 @@ class SeatExplorer:
         dx, dy = (round(100 * v, 6) for v in self.settings.seat_offset_m)
         self.base_seat_cm = (dx, dy)
         self._answers: dict[tuple[float, float], SeatAnswer] = {}
+        self.warm_library = dict(warm_library or {})
+        self.warm_library_note = f"{len(self.warm_library)} seats given" if warm_library else "none"
+        self._transcriptions = {self.base.solution.mesh: self.base.transcription}
         self._answers[self.base_seat_cm] = self._answer(
             dx, dy, "solved", self.base.reason, self.base.solution, self.base.solution, "cold (explorer start)", {}
         )
@@ -153,26 +162,42 @@ class SeatExplorer:
                 self._answers[key] = ans
             return self._answers[key]
 
-    def _nearest_solved(self, key: tuple[float, float]) -> tuple[tuple[float, float], SeatAnswer]:
-        """The nearest seat answered with a converged solution (ties: the earliest answered)."""
+    def _nearest_solved(self, key: tuple[float, float]) -> tuple[str, tuple[float, float], OCPSolution]:
+        """The nearest seat with a converged solution: answered here (ties: the earliest answered)
+        or, strictly nearer, solved by the sweep. Returns ``(whose, seat, solution)``."""
         best = None
         for k, a in self._answers.items():
             if a.source is None:
                 continue
             d = math.hypot(k[0] - key[0], k[1] - key[1])
             if best is None or d < best[0] - 1e-12:
-                best = (d, k, a)
+                best = (d, "seat", k, a.source)
         assert best is not None  # the base seat is always there
-        return best[1], best[2]
+        for k, sol in self.warm_library.items():
+            d = math.hypot(k[0] - key[0], k[1] - key[1])
+            if d < best[0] - 1e-12:
+                best = (d, "the sweep's seat", k, sol)
+        return best[1], best[2], best[3]
+
+    def transcription(self, mesh):
+        """The base problem's NLP on ``mesh`` (the base mesh's is the base solve's; others are built
+        once, for warm starts from the sweep's refined solutions)."""
+        if mesh not in self._transcriptions:
+            self._transcriptions[mesh] = Collocation(
+                self.base.problem.ocp, mesh, SolverOptions.from_dict(self.settings.solver)
+            )
+        return self._transcriptions[mesh]
 
     def _solve(self, dx: float, dy: float) -> SeatAnswer:
         t0 = time.perf_counter()
         timing: dict[str, float] = {}
         seat_m = seat_offset_m((dx, dy))
-        near_key, near = self._nearest_solved((dx, dy))
-        warm_from = f"warm from seat {seat_label(*near_key)}"
+        whose, near_key, near = self._nearest_solved((dx, dy))
+        warm_from = f"warm from {whose} {seat_label(*near_key)}"
         try:
-            status, sol, rep, reason = resolve_at_seat(self.base, seat_m, warm_from=near.source)
+            status, sol, rep, reason = resolve_at_seat(
+                self.base, seat_m, warm_from=near, transcription=self.transcription(near.mesh)
+            )
             solve_s = sol.solve_time if sol is not None else 0.0
             if status == "failed" and near_key != self.base_seat_cm:
                 warm_from = (
@@ -206,7 +231,7 @@ class SeatExplorer:
                     status = "solved"
                     reason = (
                         f"optimal and verified after mesh refinement to {final.mesh.n_intervals} intervals "
-                        f"(on the {sol.mesh.n_intervals}-interval base mesh: {base_reason})"
+                        f"(on the {sol.mesh.n_intervals}-interval mesh of its warm start: {base_reason})"
                     )
                 else:
                     status = "unverified"
@@ -234,7 +259,7 @@ class SeatExplorer:
             self.base.verifier,
             sol,
             solver,
-            transcription=self.base.transcription if sol.mesh == self.base.solution.mesh else None,
+            transcription=self.transcription(sol.mesh),
             report=report,
         )
 
@@ -250,7 +275,7 @@ class SeatExplorer:
         timing: dict[str, float],
         t0: float | None = None,
     ) -> SeatAnswer:
-        ans = SeatAnswer(dx, dy, status, reason, warm_from=warm_from, timing=timing, source=source)
+        ans = SeatAnswer(dx, dy, status, reason, warm_from=warm_from, timing=timing, source=source, final=final)
         if final is not None and status in ("solved", "unverified"):
             pb = self.base.problem
             nv = outputs.node_values(pb, final)
@@ -267,6 +292,41 @@ class SeatExplorer:
     def answered(self) -> list[SeatAnswer]:
         with self._lock:
             return list(self._answers.values())
+
+
+def load_warm_library(sweep_dir: str | Path, config: dict, base: OCPSolution) -> tuple[dict, str]:
+    """Warm starts from a sweep folder (``results/{subject}/sweep``): ``({(dx, dy) cm: solution},
+    why)`` — each verified seat's final solution (refined mesh where it was refined). Empty, with
+    the reason, when the folder is missing or its sweep was not made on ``base``'s mesh and time
+    weight (another config or stale results: its solutions would start another problem)."""
+    from handrim.sweep.outputs import BASE_JSON, FINAL, GRID, read_doc
+    from handrim.sweep.settings import SweepSettings
+    from handrim.sweep.store import load_solutions
+
+    folder = Path(sweep_dir)
+    if not (folder / BASE_JSON).is_file() or not (folder / GRID).is_file():
+        return {}, f"no sweep results in {folder}"
+    doc = read_doc(folder / BASE_JSON, "base")
+    settings = SweepSettings.from_config(config.get("sweep") or {})
+    time_weight = float(base.p[P["time_weight"]])
+    spec, _sols, _meta = load_solutions(folder / "base" / "base.npz")
+    if spec.mesh() != base.mesh or not math.isclose(float(doc["time_weight"]), time_weight, rel_tol=1e-12):
+        return {}, f"the sweep in {folder} was made on another base mesh or time weight"
+    if list(doc["x_cm"]) != list(settings.x_cm) or list(doc["y_cm"]) != list(settings.y_cm):
+        return {}, f"the sweep in {folder} has another grid than the config"
+    grid = pd.read_csv(folder / GRID)
+    solved = {(int(r.row), int(r.col)) for r in grid.itertuples() if r.status == "solved"}
+    library: dict[tuple[float, float], OCPSolution] = {}
+    for path in sorted(folder.glob("base/*.npz")) + sorted(folder.glob("rows/*.npz")):
+        _spec, sols, _m = load_solutions(path)
+        for key, sol in sols.items():
+            i, j = (int(v) for v in key.removesuffix(FINAL).split(","))
+            if (i, j) not in solved or not sol.success:
+                continue
+            seat = tuple(float(v) for v in settings.seat(i, j))
+            if key.endswith(FINAL) or seat not in library:
+                library[seat] = sol
+    return library, f"{len(library)} verified seats of the sweep in {folder}"
 
 
 def load_grid(path: str | Path | None) -> pd.DataFrame | None:

@@ -49,6 +49,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--grid", default=None, help="sweep grid.csv for the map (default: results/{subject}/sweep/grid.csv)"
     )
+    parser.add_argument(
+        "--no-sweep-starts",
+        dest="sweep_starts",
+        action="store_false",
+        help="do not warm-start from the sweep's solutions (beside --grid's grid.csv) even where they match",
+    )
     parser.add_argument("--port", type=int, default=8050, help="port on 127.0.0.1 (default: %(default)s)")
 
 
@@ -97,7 +103,14 @@ def make_explorer(args: argparse.Namespace, config: dict, subject: str):
             paths[key] = Path(value)
     inputs, reference = load_inputs(paths)
     settings = resolve_scenario({**pconf, "time_weight_check_factor": 0.0}, name)  # the check is the stage's report
-    return SeatExplorer(inputs, settings, reference, subject=subject)
+    explorer = SeatExplorer(inputs, settings, reference, subject=subject)
+    if getattr(args, "sweep_starts", True) and name == ((config.get("sweep") or {}).get("base_scenario") or "neutral"):
+        from handrim.explore.session import load_warm_library
+
+        grid = getattr(args, "grid", None)
+        sweep_dir = Path(grid).parent if grid else Path(config["results_dir"]) / subject / "sweep"
+        explorer.warm_library, explorer.warm_library_note = load_warm_library(sweep_dir, config, explorer.base.solution)
+    return explorer
 
 
 def main(args: argparse.Namespace) -> int:
@@ -115,6 +128,7 @@ def main(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     explorer = make_explorer(args, config, subject)
     app = build_app(explorer, grid, str(grid_path), **slider_ranges(config, explorer.base_seat_cm))
+    print(f"handrim explore: warm starts from the sweep: {explorer.warm_library_note}", flush=True)
     print(
         f"handrim explore: base {explorer.label} solved and verified in {time.perf_counter() - t0:.1f} s; "
         "sweep map " + (f"from {grid_path}" if grid is not None else f"not available ({grid_path} not found)"),

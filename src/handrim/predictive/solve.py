@@ -442,11 +442,15 @@ def time_weight_check(tr: Collocation, sol: OCPSolution, p: np.ndarray, factor: 
 
 
 def resolve_at_seat(
-    result: ScenarioResult, seat_offset_m: tuple[float, float], warm_from: OCPSolution | None = None
+    result: ScenarioResult,
+    seat_offset_m: tuple[float, float],
+    warm_from: OCPSolution | None = None,
+    transcription: Collocation | None = None,
 ) -> tuple[str, OCPSolution | None, VerificationReport | None, str]:
     """Re-solve a solved scenario at another seat offset on the same built NLP (the seat offset is
     an NLP parameter), warm-started from ``warm_from`` (default: the scenario's own solution), and
-    verify it with the scenario's checks.
+    verify it with the scenario's checks. ``transcription``: the same problem on ``warm_from``'s
+    mesh when that is not the scenario's final mesh.
 
     Returns ``(status, solution, verification, reason)`` with the statuses of this module. This is
     the building block of seat sweeps: walk a grid from a solved seat, each solve warm from its
@@ -460,7 +464,7 @@ def resolve_at_seat(
         pb.check_reach(p)
     except InfeasibleScenario as exc:
         return "infeasible", None, None, str(exc)
-    tr = result.transcription
+    tr = transcription or result.transcription
     tr.prepare_warm()
     sol = tr.solve(p, warm=warm_from or result.solution)
     if not sol.success:
