@@ -238,16 +238,9 @@ class OCPSolution:
         k_all, tau_loc = self._locate(t)
         tau = self.mesh.tau
         nodes = np.concatenate([[0.0], tau]) if which == "X" else tau
-        data = getattr(self, which)
-        n = data.shape[0]
-        out = np.zeros((n, k_all.size))
-        d = self.d
-        for k in np.unique(k_all):
-            sel = k_all == k
-            W = _lagrange_weights(nodes, tau_loc[sel])
-            block = data[:, k * d : k * d + d + 1] if which == "X" else data[:, k * d : (k + 1) * d]
-            out[:, sel] = block @ W.T
-        return out
+        # every point at once: its interval's node values (columns k·d …) times its basis weights
+        cols = k_all[:, None] * self.d + np.arange(nodes.size)
+        return np.einsum("npj,pj->np", getattr(self, which)[:, cols], _lagrange_weights(nodes, tau_loc))
 
     def x_at(self, t) -> np.ndarray:
         """States at times ``t`` from the collocation polynomials."""
@@ -552,13 +545,10 @@ class Collocation:
         # controls (a point on a breakpoint belongs to the interval it ends)
         s_new = mesh.node_positions()[1:]
         k, local = sol._locate((s_new - 1e-12) * sol.tf)
-        G = np.zeros((s_new.size, m))
-        X = np.zeros((s_new.size, nv))
-        for kk in np.unique(k):
-            sel = k == kk
-            W = _lagrange_weights(old.tau, local[sel])
-            G[sel] = W @ lam_g[kk * d : (kk + 1) * d]
-            X[sel] = W @ lam_x[kk * d : (kk + 1) * d]
+        W = _lagrange_weights(old.tau, local)
+        rows = k[:, None] * d + np.arange(d)  # each new point's old interval's collocation points
+        G = np.einsum("pj,pjm->pm", W, lam_g[rows])
+        X = np.einsum("pj,pjm->pm", W, lam_x[rows])
         f_new = np.repeat(np.asarray(mesh.fractions), d)
         w_new = np.tile(B, mesh.n_intervals)
         G *= (f_new * w_new)[:, None]

@@ -313,8 +313,10 @@ class Verifier:
     def _invariant_max(self, name: str, X: np.ndarray, p: np.ndarray) -> float:
         if not np.all(np.isfinite(X)):
             return math.inf
-        f = self._fun["invariants"][name]
-        phi = np.array(f.map(X.shape[1])(X, np.tile(p[:, None], (1, X.shape[1]))))
+        key = (f"invariant:{name}", X.shape[1])
+        if key not in self._maps:  # one mapped function per invariant and trajectory length
+            self._maps[key] = self._fun["invariants"][name].map(X.shape[1])
+        phi = np.array(self._maps[key](X, np.tile(p[:, None], (1, X.shape[1]))))
         return float(np.max(np.abs(phi))) if phi.size else 0.0
 
     def horizon_contributions(
