@@ -15,10 +15,11 @@ An answer at another seat (:meth:`SeatExplorer.at_seat`) is then
    put a start within half a grid step of any seat in the grid; the answer is still this
    explorer's own solve and verification. If the warm start does not converge, it is retried
    from the base solution;
-3. **mesh refinement** when the solution converges but does not verify on the base mesh (the
-   mesh was refined for the base seat): the predictive stage's refinement
+3. **mesh refinement** when the solution converges but does not verify on its warm start's mesh
+   (the mesh was refined for another seat): the predictive stage's refinement
    (:func:`handrim.predictive.solve.refine_solution`: split until the mesh tolerances are met,
-   tighten them while a whole-horizon check fails, warm from the previous round), verified again.
+   cut where a failing whole-horizon deviation starts, then tighten, warm from the previous
+   round), verified again.
 
 The figures of merit are those of ``summary.json`` (:func:`handrim.predictive.outputs.metrics`);
 a seat's answer is kept, so returning to a seat shows the same answer at once. An answer that

@@ -21,10 +21,12 @@ the stage still writes its files so the rest of the workflow runs.
 
 Mesh refinement (:func:`handrim.ocp.mesh.refine`) splits intervals until each interval's
 re-integration deviation is within the mesh tolerances of the angles *and* the speeds; then the
-whole verification runs, and while a whole-horizon or per-interval check fails the mesh
-tolerances are tightened (by the square of the worst ratio, 4–100×: the horizon deviation was
-measured to fall about as the square root of the mesh tolerance) and refinement continues, within
-the mesh budget.
+whole verification runs. When only whole-horizon checks fail, the intervals whose own error the
+re-integration carries into the failing deviation are cut (:class:`HorizonAcceptance`, at most
+twice); otherwise, and after that, the mesh tolerances are tightened (to the round's error over
+the square of the worst ratio, 4–100×: the horizon deviation was measured to fall about as the
+square root of the mesh tolerance) and refinement continues, within the mesh budget
+(docs/method.md §8.2).
 """
 
 from __future__ import annotations
@@ -193,9 +195,10 @@ def refine_solution(
     transcription: Collocation | None = None,
     report: VerificationReport | None = None,
 ) -> tuple[OCPSolution, VerificationReport | None, str]:
-    """Refine the mesh from a converged solution (warm primal at every round) as
+    """Refine the mesh from a converged solution (warm primal-dual at every round) as
     :func:`solve_scenario` does: split until every interval meets the mesh tolerances (angles and
-    speeds), verify, tighten the tolerances while a deviation check fails; within the mesh budget
+    speeds), verify, cut where a failing horizon deviation starts, tighten the tolerances while a
+    deviation check still fails; within the mesh budget
     of ``settings``. Returns ``(solution, its verification or None when a re-solve failed, how it
     ended)``. Used where a seat re-solved on a coarser mesh did not verify (sweep, explorer);
     ``report``: that verification of ``sol``, whose failing whole-horizon checks then already

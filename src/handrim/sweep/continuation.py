@@ -39,7 +39,8 @@ One point (:meth:`SeatSweep.solve_point`):
 7. **Refinement** (``refine_unverified``): when no start verifies on the sweep mesh (the mesh was
    refined for the base seat, and the switching times move with the seat), the best converged
    start is refined as the predictive stage refines (split intervals until the mesh tolerances
-   are met, tighten them while a deviation check fails, re-solve warm) and verified again
+   are met — in the first round also the intervals its failing horizon checks point at — cut or
+   tighten while a deviation check fails, re-solve warm) and verified again
    (``start`` gets ``+refined``). The continuation
    itself stays on the sweep mesh: neighbours warm-start from the unrefined solution.
 
