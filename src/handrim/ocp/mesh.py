@@ -313,7 +313,9 @@ def refine(
             if int(wanted.sum()) <= max_intervals:
                 parts = wanted
         if np.all(parts == 1):
-            reason = f"mesh interval budget ({max_intervals}) reached; error {max_err:.2e} > tolerance {tol:.2e}"
+            reason = f"mesh interval budget ({max_intervals}) reached; " + (
+                f"error {max_err:.2e} > tolerance {tol:.2e}" if max_err > tol else "the whole-solution check failed"
+            )
             break
         mesh = mesh.split(parts)
         guess = solution
