@@ -16,8 +16,8 @@ drags a slider to each seat of a fixed sequence and releases it, timing
 and the start-up (the base scenario's solve, once). Target (issue 15): latency ≤ 1 s for a
 verified seat. Where ``results/{subject}/sweep`` matches the explorer's base problem, seats on the
 sweep grid warm-start from the sweep's own solution there (summarised apart from the others); pass
-``-- --no-sweep-starts`` to measure the explorer without them. Inputs default to the workflow's results (run ``snakemake`` first); the map uses
-``results/{subject}/sweep/grid.csv`` when it exists.
+``-- --no-sweep-starts`` to measure the explorer without them. Inputs default to the workflow's
+results (run ``snakemake`` first); the map uses ``results/{subject}/sweep/grid.csv`` when it exists.
 
     python benchmarks/explore.py [--config workflow/config.yaml] [--subject wcB003] [--screenshot docs/explore.png]
 

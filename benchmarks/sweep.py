@@ -198,14 +198,13 @@ def main(argv=None) -> int:
     )
     if len(runs) > 1:
         print(f"  {len(runs)} runs:  grid total  warm start  warm point  sweep mesh   refined  verification")
+
+        def row(label, r):
+            return f"    {label:<10} {r[0]:7.1f} s" + "".join(f"   {v:7.3f} s" for v in r[1:])
+
         for k, r in enumerate(runs, 1):
-            print(
-                f"    run {k}      {r[0]:7.1f} s   {r[1]:7.3f} s   {r[2]:7.3f} s   {r[3]:7.3f} s {r[4]:7.3f} s   {r[5]:7.3f} s"
-            )
-        lo = [min(col) for col in zip(*runs)]
-        print(
-            f"    minimum    {lo[0]:7.1f} s   {lo[1]:7.3f} s   {lo[2]:7.3f} s   {lo[3]:7.3f} s {lo[4]:7.3f} s   {lo[5]:7.3f} s"
-        )
+            print(row(f"run {k}", r))
+        print(row("minimum", [min(col) for col in zip(*runs)]))
     print(f"  wall time of the last run {wall:.1f} s; grid.csv: {out / GRID}")
     return 0
 

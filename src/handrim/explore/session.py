@@ -300,7 +300,7 @@ def load_warm_library(sweep_dir: str | Path, config: dict, base: OCPSolution) ->
     why)`` — each verified seat's final solution (refined mesh where it was refined). Empty, with
     the reason, when the folder is missing or its sweep was not made on ``base``'s mesh and time
     weight (another config or stale results: its solutions would start another problem)."""
-    from handrim.sweep.outputs import BASE_JSON, FINAL, GRID, read_doc
+    from handrim.sweep.outputs import BASE_JSON, BASE_NPZ, FINAL, GRID, read_doc
     from handrim.sweep.settings import SweepSettings
     from handrim.sweep.store import load_solutions
 
@@ -310,7 +310,7 @@ def load_warm_library(sweep_dir: str | Path, config: dict, base: OCPSolution) ->
     doc = read_doc(folder / BASE_JSON, "base")
     settings = SweepSettings.from_config(config.get("sweep") or {})
     time_weight = float(base.p[P["time_weight"]])
-    spec, _sols, _meta = load_solutions(folder / "base" / "base.npz")
+    spec, base_sols, _meta = load_solutions(folder / BASE_NPZ)
     if spec.mesh() != base.mesh or not math.isclose(float(doc["time_weight"]), time_weight, rel_tol=1e-12):
         return {}, f"the sweep in {folder} was made on another base mesh or time weight"
     if list(doc["x_cm"]) != list(settings.x_cm) or list(doc["y_cm"]) != list(settings.y_cm):
@@ -318,8 +318,10 @@ def load_warm_library(sweep_dir: str | Path, config: dict, base: OCPSolution) ->
     grid = pd.read_csv(folder / GRID)
     solved = {(int(r.row), int(r.col)) for r in grid.itertuples() if r.status == "solved"}
     library: dict[tuple[float, float], OCPSolution] = {}
-    for path in sorted(folder.glob("base/*.npz")) + sorted(folder.glob("rows/*.npz")):
-        _spec, sols, _m = load_solutions(path)
+    others = [p for p in sorted(folder.glob("base/*.npz")) if p != folder / BASE_NPZ] + sorted(
+        folder.glob("rows/*.npz")
+    )
+    for sols in [base_sols, *(load_solutions(p)[1] for p in others)]:
         for key, sol in sols.items():
             i, j = (int(v) for v in key.removesuffix(FINAL).split(","))
             if (i, j) not in solved or not sol.success:

@@ -85,7 +85,8 @@ def make_explorer(args: argparse.Namespace, config: dict, subject: str):
     from handrim.predictive.settings import resolve_scenario
     from handrim.predictive.stage import default_paths, load_inputs
 
-    name = args.scenario or (config.get("sweep") or {}).get("base_scenario") or "neutral"
+    sweep_base = (config.get("sweep") or {}).get("base_scenario") or "neutral"
+    name = args.scenario or sweep_base
     pconf = config["predictive"]
     if name not in (pconf.get("scenarios") or {}):
         raise ConfigError(
@@ -104,7 +105,7 @@ def make_explorer(args: argparse.Namespace, config: dict, subject: str):
     inputs, reference = load_inputs(paths)
     settings = resolve_scenario({**pconf, "time_weight_check_factor": 0.0}, name)  # the check is the stage's report
     explorer = SeatExplorer(inputs, settings, reference, subject=subject)
-    if getattr(args, "sweep_starts", True) and name == ((config.get("sweep") or {}).get("base_scenario") or "neutral"):
+    if getattr(args, "sweep_starts", True) and name == sweep_base:
         from handrim.explore.session import load_warm_library
 
         grid = getattr(args, "grid", None)

@@ -187,6 +187,11 @@ def targeted_split_counts(
     return parts
 
 
+def _unmet(max_err: float, tol: float) -> str:
+    """What a refinement that stopped unconverged had still to meet."""
+    return f"error {max_err:.2e} > tolerance {tol:.2e}" if max_err > tol else "the whole-solution check failed"
+
+
 @dataclass
 class RefinementResult:
     solution: object  # OCPSolution of the last round
@@ -303,9 +308,7 @@ def refine(
             reason = f"mesh error {max_err:.2e} <= tolerance {tol:.2e} after {rnd} round(s)"
             break
         if rnd == max_rounds:
-            reason = f"mesh round budget ({max_rounds}) spent; " + (
-                f"error {max_err:.2e} > tolerance {tol:.2e}" if max_err > tol else "the whole-solution check failed"
-            )
+            reason = f"mesh round budget ({max_rounds}) spent; {_unmet(max_err, tol)}"
             break
         parts = split_counts(errors, tol, mesh.degree, max_intervals, max_split)
         if request is not None:
@@ -313,9 +316,7 @@ def refine(
             if int(wanted.sum()) <= max_intervals:
                 parts = wanted
         if np.all(parts == 1):
-            reason = f"mesh interval budget ({max_intervals}) reached; " + (
-                f"error {max_err:.2e} > tolerance {tol:.2e}" if max_err > tol else "the whole-solution check failed"
-            )
+            reason = f"mesh interval budget ({max_intervals}) reached; {_unmet(max_err, tol)}"
             break
         mesh = mesh.split(parts)
         guess = solution
