@@ -57,6 +57,37 @@ def test_compiled_solve_is_bit_identical_and_cached(tmp_path, free_time):
 
 
 @needs_cc
+def test_cached_libraries_are_loaded_without_the_symbolic_functions(tmp_path, monkeypatch):
+    """With every library in the JIT cache, a new process (emulated) builds the transcription from
+    the libraries alone: the NLP cache is never read or written (its folder stays empty, so the SX
+    functions were neither deserialised nor derived) and the solve is the interpreted one's."""
+    ocp = wheel_ocp(free_time=True)
+    _tr0, ref = _solve(ocp, False, tmp_path)
+    _solve(ocp, True, tmp_path / "jit")  # builds the 8 libraries
+    nlp = tmp_path / "nlp"
+    nlp.mkdir()
+    monkeypatch.setenv("HANDRIM_NLP_CACHE", str(nlp))
+    jit.reset_stats()
+    jit._loaded.clear()
+    tr, sol = _solve(wheel_ocp(free_time=True), "auto", tmp_path / "jit")
+    assert tr.jit_compiled and jit.STATS.compiled == 0 and jit.STATS.cache_hits == 8
+    assert not list(nlp.iterdir())
+    assert sol.iterations == ref.iterations and np.array_equal(sol.w, ref.w)
+    fns = interval_functions(ocp, 3, "true", tmp_path / "jit")
+    assert (fns.n_local, fns.n_g, fns.n_boundary_local) == (
+        interval_functions(ocp, 3).n_local,
+        interval_functions(ocp, 3).n_g,
+        interval_functions(ocp, 3).n_boundary_local,
+    )
+    # a missing library: the symbolic path (derive, store in the NLP cache, compile that one)
+    jit._loaded.clear()
+    next((tmp_path / "jit").glob("interval_hess_*.so")).unlink()
+    tr3, sol3 = _solve(wheel_ocp(free_time=True), "auto", tmp_path / "jit")
+    assert tr3.jit_compiled and jit.STATS.compiled == 1 and list(nlp.glob("*.json"))
+    assert np.array_equal(sol3.w, ref.w)
+
+
+@needs_cc
 @pytest.mark.parametrize("method", ["adams", "bdf"])
 def test_compiled_verification_dae_measures_what_the_interpreted_one_does(tmp_path, method):
     """The verification's DAE compiled with its derivatives (BDF's Newton iteration needs the

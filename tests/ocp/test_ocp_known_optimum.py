@@ -174,6 +174,20 @@ def test_adams_and_bdf_agree_and_a_failed_adams_call_is_repeated_with_bdf():
         Verifier(ocp, 3, rtol=1e-12, atol=1e-12, method="rk4")
 
 
+@pytest.mark.parametrize("method", ["adams", "bdf"])
+def test_the_chained_horizon_reintegration_is_the_interval_loop(method):
+    """The whole-horizon re-integration in one chained call gives the interval-by-interval loop's
+    states and cost quadrature bit for bit (the loop stays as the fallback of a failed call)."""
+    ocp = wheel_ocp(free_time=True)
+    sol = Collocation(ocp, Mesh((0.1, 0.3, 0.2, 0.25, 0.15), 3)).solve([INERTIA])
+    v = Verifier(ocp, 3, rtol=1e-12, atol=1e-12, method=method)
+    XF, quad, failure = v._horizon(sol)
+    XF_loop, quad_loop, failure_loop = v._horizon_by_interval(sol)
+    assert failure is None and failure_loop is None
+    assert np.array_equal(XF, XF_loop) and quad == quad_loop
+    assert np.all(np.isfinite(XF)) and quad > 0
+
+
 def test_accept_hook_tightens_until_the_whole_solution_passes():
     """A whole-solution check stricter than the local tolerance makes refinement go on."""
     ocp = wheel_ocp()

@@ -186,6 +186,42 @@ def library_key(code: str, compiler: Compiler) -> str:
     return h.hexdigest()[:32]
 
 
+def _library_path(name: str, source: str, derivatives: bool, compiler: Compiler, folder: Path) -> Path:
+    tag = " with derivatives" if derivatives else ""
+    return folder / f"{name}_{library_key(source + tag, compiler)}.so"
+
+
+def cached_library(
+    name: str, source_key: str, mode: str = "auto", cache_dir: str | Path | None = None
+) -> ca.Function | None:
+    """The compiled function ``name`` that :func:`compile_function` built for ``source_key``, if
+    its library is in the cache (or already loaded); ``None`` otherwise (or when ``mode`` is
+    ``false`` or no compiler is found: the key includes the compiler's identity).
+
+    For a caller that would otherwise rebuild the symbolic function only to look its library up
+    (the transcription's interval functions: deserialising them is a third of a warm-cache
+    build). The source key determines the function, so the library is that function."""
+    if parse_mode(mode) == "false":
+        return None
+    compiler = find_compiler()
+    if compiler is None:
+        return None
+    t0 = time.perf_counter()
+    folder = Path(cache_dir).expanduser() if cache_dir else default_cache_dir()
+    lib = _library_path(name, f"source {source_key}", False, compiler, folder)
+    if str(lib) not in _loaded:
+        if not lib.is_file():
+            return None
+        try:
+            _loaded[str(lib)] = ca.external(name, str(lib))
+        except RuntimeError as exc:
+            log.warning("JIT: loading %s failed (%s); building the function again", lib, exc)
+            return None
+    STATS.cache_hits += 1
+    STATS.load_s += time.perf_counter() - t0
+    return _loaded[str(lib)]
+
+
 def compile_function(
     fn: ca.Function,
     mode: str = "auto",
@@ -223,10 +259,8 @@ def compile_function(
 
     if source_key is None:
         code = generated()
-    tag = " with derivatives" if derivatives else ""
-    key = library_key((code if source_key is None else f"source {source_key}") + tag, compiler)
     folder = Path(cache_dir).expanduser() if cache_dir else default_cache_dir()
-    lib = folder / f"{name}_{key}.so"
+    lib = _library_path(name, code if source_key is None else f"source {source_key}", derivatives, compiler, folder)
     if str(lib) in _loaded:
         STATS.cache_hits += 1
         STATS.load_s += time.perf_counter() - t0
@@ -238,7 +272,7 @@ def compile_function(
             _fallback(f"cache directory {folder} not usable ({exc})")
             return fn
         tc = time.perf_counter()
-        with _file_lock(folder / f"{name}_{key}.lock"):
+        with _file_lock(lib.with_suffix(".lock")):
             if not lib.is_file():  # nobody else built it while we waited for the lock
                 err = _build(code if code is not None else generated(), compiler, folder, lib, name)
                 if err:

@@ -8,7 +8,9 @@ depend on: the serialised dynamics and boundary functions of the :class:`~handri
 (which carry the model, the actuators, the cost and the constraints, parameter values included),
 every scale, the collocation degree, whether the final time is free, and the CasADi version.
 A deserialised function performs the same operations in the same order: results are identical
-with or without the cache.
+with or without the cache. With JIT on and all eight libraries already in the JIT cache, a build
+does not read this cache at all (:func:`handrim.ocp.structured.interval_functions` loads the
+libraries by the same keys; deserialising the functions was 0.06 s of a 0.19 s build).
 
 Files are written to a temporary name and renamed (safe for concurrent jobs). The folder is
 ``$HANDRIM_NLP_CACHE`` if set, else ``nlp/`` beside the JIT cache (``~/.cache/handrim/nlp``);

@@ -45,6 +45,18 @@ class IntervalFunctions:
 
 
 _FUNCTIONS = ("F", "JG", "gradL", "H", "Fb", "Jb", "gradE", "Hb")
+#: each function's CasADi name (the JIT library's) and the part of the problem it depends on
+_NAMES = {
+    "F": "interval",
+    "JG": "interval_jac",
+    "gradL": "interval_grad",
+    "H": "interval_hess",
+    "Fb": "boundary_s",
+    "Jb": "boundary_jac",
+    "gradE": "boundary_grad",
+    "Hb": "boundary_hess",
+}
+_GROUP = {n: ("interval" if _NAMES[n].startswith("interval") else "boundary") for n in _FUNCTIONS}
 #: SX function options: common-subexpression elimination (measured on the push problem: the interval
 #: Hessian 43 101 → 34 848 instructions, ~15 % faster interpreted, ~30 % quicker to compile)
 _SX_OPTS = {"cse": True}
@@ -64,22 +76,23 @@ def interval_functions(ocp: OCP, degree: int, jit: str = "false", jit_cache_dir=
     if mode != "false":
         from handrim.ocp import nlp_cache
 
-        sx = _interpreted_interval_functions(ocp, degree)
         keys = nlp_cache.part_keys(ocp, degree)  # the boundary functions do not depend on the dynamics
-        group = {
-            "F": "interval",
-            "JG": "interval",
-            "gradL": "interval",
-            "H": "interval",
-            "Fb": "boundary",
-            "Jb": "boundary",
-            "gradE": "boundary",
-            "Hb": "boundary",
-        }
-        compiled = {
-            name: _jit.compile_function(
-                getattr(sx, name), mode, jit_cache_dir, source_key=f"{keys[group[name]]}:{name}"
+        source = {n: f"{keys[_GROUP[n]]}:{n}" for n in _FUNCTIONS}
+        # every library already built: load them, without deserialising the SX functions at all
+        found = {n: _jit.cached_library(_NAMES[n], source[n], mode, jit_cache_dir) for n in _FUNCTIONS}
+        if all(f is not None for f in found.values()):
+            out = IntervalFunctions(
+                **found,
+                n_local=int(found["F"].size1_in(0)),
+                n_g=int(found["F"].size1_out(0)),
+                n_boundary_local=int(found["Fb"].size1_in(0)),
+                compiled=True,
             )
+            cache[key] = (ocp._functions, out)
+            return out
+        sx = _interpreted_interval_functions(ocp, degree)
+        compiled = {
+            name: _jit.compile_function(getattr(sx, name), mode, jit_cache_dir, source_key=source[name])
             for name in _FUNCTIONS
         }
         out = replace(sx, **compiled, compiled=all(compiled[n] is not getattr(sx, n) for n in _FUNCTIONS))
@@ -155,10 +168,10 @@ def _derive_interval_functions(ocp: OCP, degree: int) -> IntervalFunctions:
     mu = ca.SX.sym("mu", G.numel())
     lag = sigma * Lk + ca.dot(mu, G)
     Hk, _ = ca.hessian(lag, v)
-    F = ca.Function("interval", ins, [G, Lk], names, ["G", "L"], _SX_OPTS)
-    JG = ca.Function("interval_jac", ins, [ca.jacobian(G, v)], names, ["JG"], _SX_OPTS)
-    gL = ca.Function("interval_grad", ins, [ca.gradient(Lk, v)], names, ["gL"], _SX_OPTS)
-    H = ca.Function("interval_hess", ins + [sigma, mu], [Hk], names + ["sigma", "mu"], ["H"], _SX_OPTS)
+    F = ca.Function(_NAMES["F"], ins, [G, Lk], names, ["G", "L"], _SX_OPTS)
+    JG = ca.Function(_NAMES["JG"], ins, [ca.jacobian(G, v)], names, ["JG"], _SX_OPTS)
+    gL = ca.Function(_NAMES["gradL"], ins, [ca.gradient(Lk, v)], names, ["gL"], _SX_OPTS)
+    H = ca.Function(_NAMES["H"], ins + [sigma, mu], [Hk], names + ["sigma", "mu"], ["H"], _SX_OPTS)
 
     # boundary: start state, end state (the last collocation state), final time
     x0 = ca.SX.sym("x0", nx)
@@ -171,10 +184,10 @@ def _derive_interval_functions(ocp: OCP, degree: int) -> IntervalFunctions:
     mub = ca.SX.sym("mub", gb.numel())
     Hbk, _ = ca.hessian(sigma * Eb + ca.dot(mub, gb), vb)
     bins = [vb, tfc, P]
-    Fb = ca.Function("boundary_s", bins, [gb, Eb], _SX_OPTS)
-    Jb = ca.Function("boundary_jac", bins, [ca.jacobian(gb, vb)], _SX_OPTS)
-    gE = ca.Function("boundary_grad", bins, [ca.gradient(Eb, vb)], _SX_OPTS)
-    Hb = ca.Function("boundary_hess", bins + [sigma, mub], [Hbk], _SX_OPTS)
+    Fb = ca.Function(_NAMES["Fb"], bins, [gb, Eb], _SX_OPTS)
+    Jb = ca.Function(_NAMES["Jb"], bins, [ca.jacobian(gb, vb)], _SX_OPTS)
+    gE = ca.Function(_NAMES["gradE"], bins, [ca.gradient(Eb, vb)], _SX_OPTS)
+    Hb = ca.Function(_NAMES["Hb"], bins + [sigma, mub], [Hbk], _SX_OPTS)
     return IntervalFunctions(F, JG, gL, H, Fb, Jb, gE, Hb, int(v.numel()), int(G.numel()), int(vb.numel()))
 
 

@@ -294,6 +294,42 @@ class Verifier:
 
     # -- whole horizon -----------------------------------------------------------------------
     def _horizon(self, sol: OCPSolution):
+        """The whole-horizon re-integration: ``(states at the collocation points, cost quadrature,
+        failure message or None)``. One chained call (``mapaccum`` over the intervals, each started
+        from the previous one's end exactly as the loop below starts it); when that call fails,
+        the loop interval by interval, which repeats a failed Adams call with BDF and says where
+        the re-integration broke down."""
+        ocp, d, N = self.ocp, self.degree, sol.mesh.n_intervals
+        P = np.column_stack([self._params(sol, k) for k in range(N)])
+        try:
+            out = self._chain(N, P.shape[0])(sol.X[:, 0] / ocp.x_scale, P)
+        except RuntimeError:
+            return self._horizon_by_interval(sol)
+        XF = np.array(out[1]) * ocp.x_scale[:, None]
+        q = np.array(out[2]).reshape(-1, N * d)
+        quad = 0.0
+        for k in range(N):  # summed in the loop's order
+            quad += float(q[-1, k * d + d - 1]) if q.size else 0.0
+        return XF, quad, None
+
+    def _chain(self, n: int, n_p: int) -> ca.Function:
+        """``(x0, P) -> (end states, states at the collocation points, quadratures)`` of ``n``
+        chained intervals of the integrator (``n_p`` parameters per interval). The state handed on
+        is the end state unscaled and scaled again, as the loop does it in numpy, so both give the
+        same numbers."""
+        f = self.integrator
+        key = (f"chain:{f.name()}", n)
+        if key not in self._maps:
+            x = ca.MX.sym("x", self.ocp.nx)
+            p = ca.MX.sym("p", n_p)
+            res = f(x0=x, p=p)
+            scale = ca.DM(self.ocp.x_scale)
+            handed_on = (res["xf"][:, -1] * scale) / scale
+            step = ca.Function("reintegrate_step", [x, p], [handed_on, res["xf"], res["qf"]])
+            self._maps[key] = step.mapaccum("reintegrate_chain", n)
+        return self._maps[key]
+
+    def _horizon_by_interval(self, sol: OCPSolution):
         ocp, d, N = self.ocp, self.degree, sol.mesh.n_intervals
         x = sol.X[:, 0] / ocp.x_scale
         XF = np.full((ocp.nx, N * d), np.nan)
