@@ -22,9 +22,11 @@ Columns
 jit         whether the per-interval functions ran compiled
 compile     one-off JIT compile of this scenario's functions, the verification's DAE included (0 when cached or
             shared with an earlier scenario)
-build       problem assembly (symbolic model, actuators, OCP) + NLP transcription of the final mesh, as a
-            new process pays it with a warm NLP cache (handrim.ocp.nlp_cache; the first build of a
-            problem on a machine derives the functions: about 1 s more)
+build       problem assembly (symbolic model, actuators, OCP) + NLP transcription of the final mesh
+            with warm caches: with JIT the cached libraries are loaded by key, without the NLP cache
+            (handrim.ocp.jit.cached_library; a new process pays about 0.02 s more to load them),
+            without JIT the NLP cache is deserialised (handrim.ocp.nlp_cache); the first build of a
+            problem on a machine derives the functions: about 1 s more
 cold@N0     cold solve from the kinematic guess on the initial mesh (what the stage does first)
 cold@Nf     cold solve from the kinematic guess directly on the final (refined) mesh (σ = 0, then warm σ = 1)
 refine      all solves of the mesh-refinement sequence (each round warm from the previous)
