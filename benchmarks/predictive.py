@@ -204,7 +204,7 @@ def main(argv=None) -> int:
     b = next((r for r in rows if r["scenario"] == "B"), None)
     if b is not None and "build" in b:
         print(
-            f"targets: B build (warm NLP cache) {b['build']:.2f} s (≤ 0.2 s); B stage {b['stage']:.2f} s (≤ 0.6 s "
+            f"targets: B build (warm caches) {b['build']:.2f} s (≤ 0.2 s); B stage {b['stage']:.2f} s (≤ 0.6 s "
             f"warm-cache); verification {b['verify']:.2f} s vs warm re-solve {b['warm']:.2f} s (≤ the solve)"
         )
     ok = [r for r in rows if "verify" in r and "warm" in r]
