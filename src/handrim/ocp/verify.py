@@ -232,10 +232,13 @@ class Verifier:
             self._bdf = ca.integrator(*self._bdf_args)
         return self._bdf
 
-    def _params(self, sol: OCPSolution, k: int) -> np.ndarray:
-        d = self.degree
-        h = sol.tf * sol.mesh.fractions[k]
-        return np.concatenate([sol.p, [h], sol.U[:, k * d : (k + 1) * d].T.reshape(-1)])
+    def _param_matrix(self, sol: OCPSolution) -> np.ndarray:
+        """The integrator's parameters per interval, one column each: the NLP parameters, the
+        interval's length and its controls at the collocation points (point by point)."""
+        d, N = self.degree, sol.mesh.n_intervals
+        h = sol.tf * np.asarray(sol.mesh.fractions, dtype=float)
+        U = sol.U.reshape(-1, N, d).transpose(1, 2, 0).reshape(N, -1)  # row k: u(τ_1), …, u(τ_d)
+        return np.vstack([np.tile(sol.p[:, None], (1, N)), h[None, :], U.T])
 
     # -- per interval ------------------------------------------------------------------------
     def interval_deviations(self, sol: OCPSolution) -> dict[str, np.ndarray]:
@@ -258,7 +261,7 @@ class Verifier:
 
     def _reintegrate_intervals(self, sol: OCPSolution):
         ocp, d, N = self.ocp, self.degree, sol.mesh.n_intervals
-        P = np.column_stack([self._params(sol, k) for k in range(N)])
+        P = self._param_matrix(sol)
         X0 = np.column_stack([sol.X[:, k * d] / ocp.x_scale for k in range(N)])
         try:
             res = self._call(X0, P, N)
@@ -300,16 +303,17 @@ class Verifier:
         the loop interval by interval, which repeats a failed Adams call with BDF and says where
         the re-integration broke down."""
         ocp, d, N = self.ocp, self.degree, sol.mesh.n_intervals
-        P = np.column_stack([self._params(sol, k) for k in range(N)])
+        P = self._param_matrix(sol)
         try:
             out = self._chain(N, P.shape[0])(sol.X[:, 0] / ocp.x_scale, P)
         except RuntimeError:
-            return self._horizon_by_interval(sol)
+            return self._horizon_by_interval(sol, P)
         XF = np.array(out[1]) * ocp.x_scale[:, None]
         q = np.array(out[2]).reshape(-1, N * d)
         quad = 0.0
-        for k in range(N):  # summed in the loop's order
-            quad += float(q[-1, k * d + d - 1]) if q.size else 0.0
+        if q.size:
+            for k in range(N):  # summed in the loop's order
+                quad += float(q[-1, k * d + d - 1])
         return XF, quad, None
 
     def _chain(self, n: int, n_p: int) -> ca.Function:
@@ -329,14 +333,15 @@ class Verifier:
             self._maps[key] = step.mapaccum("reintegrate_chain", n)
         return self._maps[key]
 
-    def _horizon_by_interval(self, sol: OCPSolution):
+    def _horizon_by_interval(self, sol: OCPSolution, P: np.ndarray | None = None):
         ocp, d, N = self.ocp, self.degree, sol.mesh.n_intervals
+        P = self._param_matrix(sol) if P is None else P
         x = sol.X[:, 0] / ocp.x_scale
         XF = np.full((ocp.nx, N * d), np.nan)
         quad = 0.0
         for k in range(N):
             try:
-                res = self._call(x, self._params(sol, k))
+                res = self._call(x, P[:, k])
             except RuntimeError:
                 return XF, np.nan, f"whole-horizon re-integration failed in interval {k}"
             xk = np.array(res["xf"]) * ocp.x_scale[:, None]

@@ -421,9 +421,7 @@ class SeatSweep:
             transcription=self.transcription(sol.mesh),
             report=report,
         )
-        if rep is None:  # a re-solve failed: report that solve
-            return cur, None, time.perf_counter() - t0
-        return cur, rep, time.perf_counter() - t0
+        return cur, rep, time.perf_counter() - t0  # rep None: a re-solve failed, cur is that solve
 
     # -------------------------------------------------------------------------- one point
     def solve_point(
