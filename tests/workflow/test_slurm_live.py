@@ -30,13 +30,14 @@ import signal
 import subprocess
 import sys
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 from scratch_workflow import ROOT, scratch_copy
+from snakemake_log import RunLog, parse_log
 
 pytestmark = pytest.mark.slurm
 
@@ -183,72 +184,7 @@ def cluster():
             assert down.returncode == 0, f".ci/slurm-down failed:\n{down.stderr}"
 
 
-# --- what Snakemake's log says about a run ---------------------------------------------------
-
-
-@dataclass
-class RuleJob:
-    rule: str
-    jobid: str
-    local: bool
-    wildcards: dict = field(default_factory=dict)
-    resources: dict = field(default_factory=dict)
-    threads: int = 1
-    group: str | None = None
-
-    @property
-    def key(self) -> tuple[str, tuple]:
-        return self.rule, tuple(sorted(self.wildcards.items()))
-
-
-@dataclass
-class RunLog:
-    text: str
-    jobs: dict[str, RuleJob]  # by Snakemake jobid
-    slurm_ids: dict[str, list[str]]  # SLURM job id -> the Snakemake jobids it ran
-    finished: set[str]  # Snakemake jobids reported finished
-    run_id: str | None
-
-
-def _kv(text: str) -> dict:
-    return dict(item.split("=", 1) for item in (s.strip() for s in text.split(",")) if "=" in item)
-
-
-def parse_log(text: str) -> RunLog:
-    """The rule jobs of a Snakemake log (``rule``/``localrule`` blocks, group members), the SLURM
-    job each was submitted as, and the jobs reported finished."""
-    jobs: dict[str, RuleJob] = {}
-    slurm_ids: dict[str, list[str]] = {}
-    group_name, group_members, current = None, [], None
-    for line in text.splitlines():
-        if m := re.search(r"Group job (\w+) \(jobs in", line):
-            group_name, group_members = m.group(1), []
-        elif m := re.match(r"^(\s*)(local)?rule (\w+):$", line):
-            current = RuleJob(
-                rule=m.group(3), jobid="", local=bool(m.group(2)), group=group_name if m.group(1) else None
-            )
-        elif current and (m := re.match(r"^\s+(jobid|wildcards|resources|threads): (.*)$", line)):
-            key, value = m.groups()
-            if key == "jobid":
-                current.jobid = value.strip()
-                jobs[current.jobid] = current
-                if current.group:
-                    group_members.append(current.jobid)
-            elif key == "wildcards":
-                current.wildcards = _kv(value)
-            elif key == "resources":
-                current.resources = _kv(value)
-            else:
-                current.threads = int(value)
-        elif m := re.search(r"Job (\S+) has been submitted with SLURM jobid (\d+)", line):
-            snake_id, slurm_id = m.groups()
-            slurm_ids.setdefault(slurm_id, []).extend(group_members if not snake_id.isdigit() else [snake_id])
-            group_name, group_members, current = None, [], None
-        elif re.match(r"^\S", line):  # a block's lines are indented; anything else ends it
-            current = None
-    finished = set(re.findall(r"Finished jobid: (\S+) \(Rule", text))
-    run_id = m.group(1) if (m := re.search(r"SLURM run ID: (\S+)", text)) else None
-    return RunLog(text, jobs, slurm_ids, finished, run_id)
+# --- what Snakemake's log says about a run (parse_log: tests/workflow/snakemake_log.py) --------
 
 
 def planned_jobs(text: str) -> set[tuple]:
