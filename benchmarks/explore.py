@@ -34,6 +34,8 @@ import tempfile
 import time
 from pathlib import Path
 
+import machine  # benchmarks/machine.py, beside this script
+
 from handrim.explore import browser as page
 
 TARGET_S = 1.0
@@ -99,6 +101,7 @@ def main(argv: list[str] | None = None) -> int:
     for v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(v, "1")
     print(f"load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())} on {os.cpu_count()} cores")
+    machine_before = machine.snapshot()
     port = page.free_port()
     log = Path(tempfile.mkdtemp(prefix="handrim-explore-bench-")) / "explore.log"
     cmd = ["--config", args.config, *(["--subject", args.subject] if args.subject else []), *args.explore_args]
@@ -185,7 +188,7 @@ def main(argv: list[str] | None = None) -> int:
     other = [r for r in rows if r["status"] != "solved"]
     if other:
         print("not solved: " + ", ".join(f"{r['seat']} {r['status']} ({r['latency']:.2f} s)" for r in other))
-    print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    print(machine.describe(machine_before))
     return 0
 
 

@@ -46,6 +46,8 @@ for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_v, "1")
 
 
+import machine  # noqa: E402  (benchmarks/machine.py, beside this script)
+
 from handrim.config import load_config  # noqa: E402
 from handrim.ocp import Collocation, jit  # noqa: E402
 from handrim.ocp.collocation import SolverOptions  # noqa: E402
@@ -134,6 +136,7 @@ def main(argv=None) -> int:
     ap.add_argument("--jit", choices=["auto", "true", "false"], default=None, help="override predictive.solver.jit")
     ap.add_argument("--jit-cache", default=None, help="JIT library folder (an empty one measures a cold cache)")
     args = ap.parse_args(argv)
+    machine_before = machine.snapshot()
     config = load_config(args.config)
     if args.jit is not None:
         config["predictive"].setdefault("solver", {})["jit"] = args.jit
@@ -219,6 +222,7 @@ def main(argv=None) -> int:
         f"one-off compile {st.compile_s:.1f} s for {st.compiled} function(s), {st.cache_hits} cache hit(s), "
         f"{st.fallbacks} fallback(s); not included in any solve column"
     )
+    print(machine.describe(machine_before))
     return 0
 
 

@@ -50,6 +50,7 @@ from pathlib import Path
 for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_v, "1")
 
+import machine  # noqa: E402  (benchmarks/machine.py, beside this script)
 import pandas as pd  # noqa: E402
 
 from handrim.config import load_config  # noqa: E402
@@ -90,6 +91,7 @@ def main(argv=None) -> int:
     ap.add_argument("--jit-cache", default=None, help="JIT library folder (an empty one measures a cold cache)")
     ap.add_argument("--repeat", type=int, default=1, help="run the grid N times; print each run and the minimum")
     args = ap.parse_args(argv)
+    machine_before = machine.snapshot()
     config = load_config(args.config)
     if args.jit is not None:
         config["predictive"].setdefault("solver", {})["jit"] = args.jit
@@ -206,6 +208,7 @@ def main(argv=None) -> int:
             print(row(f"run {k}", r))
         print(row("minimum", [min(col) for col in zip(*runs)]))
     print(f"  wall time of the last run {wall:.1f} s; grid.csv: {out / GRID}")
+    print(machine.describe(machine_before))
     return 0
 
 

@@ -16,7 +16,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from handrim.ocp import OCP, Collocation, Mesh, SolverOptions, Verifier, refine
+from handrim.ocp import OCP, Collocation, Mesh, SolverOptions, TranscriptionCache, Verifier, refine
 from handrim.ocp.mesh import split_counts
 
 INERTIA, ANGLE, T_FIX, W_TIME = 2.0, 1.5, 0.4, 50.0
@@ -89,6 +89,22 @@ def test_free_final_time_and_warm_start():
     assert sol2.success and sol2.warm_started
     assert abs(sol2.tf - t_exact2) / t_exact2 < 1e-6
     assert sol2.iterations <= sol.iterations
+
+
+def test_the_transcription_cache_builds_each_mesh_once_and_warm_starts_across_meshes():
+    ocp = wheel_ocp(free_time=True)
+    base = Collocation(ocp, Mesh.uniform(6, 5))
+    cache = TranscriptionCache(ocp, SolverOptions(), known=[base])
+    assert cache(Mesh.uniform(6, 5)) is base  # an equal mesh finds the known NLP
+    finer = cache(Mesh.uniform(8, 5))
+    assert cache(Mesh.uniform(8, 5)) is finer and len(cache) == 2
+    sol = finer.solve([INERTIA])
+    # the warm start of a changed parameter from that solution runs on the NLP of its mesh
+    inertia2 = INERTIA * 1.01
+    sol2 = cache(sol.mesh).solve([inertia2], warm=sol)
+    t_exact2 = (3600 * inertia2**2 * ANGLE**2 / W_TIME) ** (1 / 6)
+    assert sol2.success and sol2.warm_started and sol2.mesh == sol.mesh
+    assert abs(sol2.tf - t_exact2) / t_exact2 < 1e-6
 
 
 TOLERANCES = {

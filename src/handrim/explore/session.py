@@ -39,7 +39,7 @@ from typing import Any
 
 import pandas as pd
 
-from handrim.ocp import Collocation, SolverOptions
+from handrim.ocp import SolverOptions, TranscriptionCache
 from handrim.ocp.collocation import OCPSolution
 from handrim.predictive import outputs
 from handrim.predictive.inputs import ReferencePush
@@ -144,7 +144,9 @@ class SeatExplorer:
         self._answers: dict[tuple[float, float], SeatAnswer] = {}
         self.warm_library = dict(warm_library or {})
         self.warm_library_note = f"{len(self.warm_library)} seats given" if warm_library else "none"
-        self._transcriptions = {self.base.solution.mesh: self.base.transcription}
+        self._transcriptions = TranscriptionCache(
+            self.base.problem.ocp, SolverOptions.from_dict(self.settings.solver), known=[self.base.transcription]
+        )
         self._answers[self.base_seat_cm] = self._answer(
             dx, dy, "solved", self.base.reason, self.base.solution, self.base.solution, "cold (explorer start)", {}
         )
@@ -183,11 +185,7 @@ class SeatExplorer:
     def transcription(self, mesh):
         """The base problem's NLP on ``mesh`` (the base mesh's is the base solve's; others are built
         once, for warm starts from the sweep's refined solutions)."""
-        if mesh not in self._transcriptions:
-            self._transcriptions[mesh] = Collocation(
-                self.base.problem.ocp, mesh, SolverOptions.from_dict(self.settings.solver)
-            )
-        return self._transcriptions[mesh]
+        return self._transcriptions(mesh)
 
     def _solve(self, dx: float, dy: float) -> SeatAnswer:
         t0 = time.perf_counter()

@@ -11,7 +11,7 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     _os.environ.setdefault(_var, "1")
 
 from handrim.ocp import jit, nlp_cache  # noqa: E402
-from handrim.ocp.collocation import Collocation, Guess, OCPSolution, SolverOptions  # noqa: E402
+from handrim.ocp.collocation import Collocation, Guess, OCPSolution, SolverOptions, TranscriptionCache  # noqa: E402
 from handrim.ocp.mesh import Mesh, MeshRound, RefinementResult, refine  # noqa: E402
 from handrim.ocp.problem import OCP  # noqa: E402
 from handrim.ocp.verify import VerificationReport, Verifier  # noqa: E402
@@ -22,6 +22,7 @@ __all__ = [
     "Guess",
     "OCPSolution",
     "SolverOptions",
+    "TranscriptionCache",
     "Mesh",
     "MeshRound",
     "RefinementResult",

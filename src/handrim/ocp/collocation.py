@@ -24,6 +24,7 @@ Failures are values: :meth:`Collocation.solve` never raises on a solver failure;
 from __future__ import annotations
 
 import time
+from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -605,3 +606,24 @@ class Collocation:
 def with_status(solution: OCPSolution, status: str, reason: str) -> OCPSolution:
     """A copy of ``solution`` marked as failed with ``status``/``reason``."""
     return replace(solution, status=status, success=False, reason=reason)
+
+
+class TranscriptionCache:
+    """One problem's NLP per mesh, each built on first use and kept: a warm start needs the NLP on
+    its source solution's mesh, and the sweep's and the explorer's sources sit on a few refined
+    meshes that recur. ``known``: transcriptions already built (e.g. the base solve's)."""
+
+    def __init__(self, ocp, options: SolverOptions, known: Iterable[Collocation] = ()):
+        self.ocp = ocp
+        self.options = options
+        self._by_mesh: dict[Mesh, Collocation] = {tr.mesh: tr for tr in known}
+
+    def __call__(self, mesh: Mesh) -> Collocation:
+        if mesh not in self._by_mesh:
+            tr = Collocation(self.ocp, mesh, self.options)
+            tr.prepare_warm()  # built for warm starts: not timed as part of the first one
+            self._by_mesh[mesh] = tr
+        return self._by_mesh[mesh]
+
+    def __len__(self) -> int:
+        return len(self._by_mesh)

@@ -64,7 +64,7 @@ from typing import Any
 
 import numpy as np
 
-from handrim.ocp import Collocation, Mesh, OCPSolution, SolverOptions
+from handrim.ocp import Collocation, Mesh, OCPSolution, SolverOptions, TranscriptionCache
 from handrim.ocp.verify import VerificationReport
 from handrim.predictive import outputs
 from handrim.predictive.actuators import JOINTS
@@ -302,6 +302,7 @@ class SeatSweep:
         self.cold_options = replace(self.options, max_iter=settings.cold_max_iter)  # for refined meshes
         self.tr = Collocation(self.pb.ocp, mesh, self.options)
         self.tr.prepare_warm()
+        self._transcriptions = TranscriptionCache(self.pb.ocp, self.options, known=[self.tr])
         self.scales = variable_scales(self.pb.ocp, mesh)
         if self.scales.size != self.tr.n_variables:  # pragma: no cover - layout changed in handrim.ocp
             raise RuntimeError("variable_scales does not match the transcription's decision vector")
@@ -332,13 +333,7 @@ class SeatSweep:
 
     def transcription(self, mesh: Mesh) -> Collocation:
         """The NLP on ``mesh``: the sweep's own, or one built (and kept) for a refined mesh."""
-        if mesh == self.mesh:
-            return self.tr
-        cache = self.__dict__.setdefault("_other", {})
-        if mesh not in cache:
-            cache[mesh] = Collocation(self.pb.ocp, mesh, self.options)
-            cache[mesh].prepare_warm()
-        return cache[mesh]
+        return self._transcriptions(mesh)
 
     def warm(self, p: np.ndarray, source: OCPSolution, start: str) -> Attempt:
         """Warm start (primal + dual) from a solution, on that solution's mesh (the sweep mesh
