@@ -10,18 +10,11 @@ reader can tell a busy run from a quiet one.
 from __future__ import annotations
 
 import os
-import time
-from dataclasses import dataclass
 from pathlib import Path
 
 
-@dataclass(frozen=True)
-class Snapshot:
-    wall: float  # time.monotonic(), s
-    ticks: tuple[int, ...] | None  # the "cpu" line of /proc/stat (None where there is none)
-
-
 def _cpu_ticks() -> tuple[int, ...] | None:
+    """The "cpu" line of /proc/stat (None where there is none)."""
     stat = Path("/proc/stat")
     if not stat.is_file():
         return None
@@ -29,18 +22,19 @@ def _cpu_ticks() -> tuple[int, ...] | None:
     return tuple(int(v) for v in fields[1:9]) if fields and fields[0] == "cpu" else None
 
 
-def snapshot() -> Snapshot:
-    return Snapshot(time.monotonic(), _cpu_ticks())
+def snapshot() -> tuple[int, ...] | None:
+    """The CPU counters to pass to :func:`describe` after the run."""
+    return _cpu_ticks()
 
 
-def describe(before: Snapshot) -> str:
+def describe(before: tuple[int, ...] | None) -> str:
     """One line: load average now, and between ``before`` and now the machine's busy and stolen
     shares of all cores' time."""
     load = " ".join(f"{x:.2f}" for x in os.getloadavg())
     text = f"machine: load average {load} on {os.cpu_count()} cores"
     after = _cpu_ticks()
-    if before.ticks is not None and after is not None:
-        d = [a - b for a, b in zip(after, before.ticks)]
+    if before is not None and after is not None:
+        d = [a - b for a, b in zip(after, before)]
         total = sum(d)
         if total > 0:
             idle = d[3] + d[4]  # idle + iowait

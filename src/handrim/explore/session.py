@@ -144,7 +144,9 @@ class SeatExplorer:
         self._answers: dict[tuple[float, float], SeatAnswer] = {}
         self.warm_library = dict(warm_library or {})
         self.warm_library_note = f"{len(self.warm_library)} seats given" if warm_library else "none"
-        self._transcriptions = TranscriptionCache(
+        #: the base problem's NLP on a mesh (the base mesh's is the base solve's; others are built
+        #: once, for warm starts from the sweep's refined solutions)
+        self.transcription = TranscriptionCache(
             self.base.problem.ocp, SolverOptions.from_dict(self.settings.solver), known=[self.base.transcription]
         )
         self._answers[self.base_seat_cm] = self._answer(
@@ -181,11 +183,6 @@ class SeatExplorer:
             if d < best[0] - 1e-12:
                 best = (d, "the sweep's seat", k, sol)
         return best[1], best[2], best[3]
-
-    def transcription(self, mesh):
-        """The base problem's NLP on ``mesh`` (the base mesh's is the base solve's; others are built
-        once, for warm starts from the sweep's refined solutions)."""
-        return self._transcriptions(mesh)
 
     def _solve(self, dx: float, dy: float) -> SeatAnswer:
         t0 = time.perf_counter()

@@ -302,7 +302,8 @@ class SeatSweep:
         self.cold_options = replace(self.options, max_iter=settings.cold_max_iter)  # for refined meshes
         self.tr = Collocation(self.pb.ocp, mesh, self.options)
         self.tr.prepare_warm()
-        self._transcriptions = TranscriptionCache(self.pb.ocp, self.options, known=[self.tr])
+        #: the NLP on a mesh: the sweep's own, or one built (and kept) for a refined mesh
+        self.transcription = TranscriptionCache(self.pb.ocp, self.options, known=[self.tr])
         self.scales = variable_scales(self.pb.ocp, mesh)
         if self.scales.size != self.tr.n_variables:  # pragma: no cover - layout changed in handrim.ocp
             raise RuntimeError("variable_scales does not match the transcription's decision vector")
@@ -330,10 +331,6 @@ class SeatSweep:
         if rep.verified:
             return Attempt(start, sol, "solved", "optimal and verified", rep, timing)
         return Attempt(start, sol, "unverified", "solved, not verified: " + "; ".join(rep.reasons), rep, timing)
-
-    def transcription(self, mesh: Mesh) -> Collocation:
-        """The NLP on ``mesh``: the sweep's own, or one built (and kept) for a refined mesh."""
-        return self._transcriptions(mesh)
 
     def warm(self, p: np.ndarray, source: OCPSolution, start: str) -> Attempt:
         """Warm start (primal + dual) from a solution, on that solution's mesh (the sweep mesh
